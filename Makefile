@@ -1,0 +1,40 @@
+# TrustScout — the two commands a researcher needs are `make run` and `make test`.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+HOST   ?= 127.0.0.1
+PORT   ?= 8000
+
+.PHONY: install run test test-fast bench bench-load lint clean
+
+install: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $@
+
+run: install
+	$(BIN)/trustscout db upgrade
+	$(BIN)/trustscout study load experiment_configs/demo.yaml --activate
+	$(BIN)/trustscout serve --host $(HOST) --port $(PORT)
+
+test: install
+	$(BIN)/python -m pytest -q
+
+test-fast: install
+	$(BIN)/python -m pytest -q -m "not e2e and not postgres"
+
+bench: install
+	$(BIN)/python -m bench
+
+bench-load: install
+	$(BIN)/python -m bench.load
+
+lint: install
+	$(BIN)/ruff check backend tests bench
+	$(BIN)/mypy --strict backend/trustscout/domain
+
+clean:
+	rm -rf $(VENV) var .pytest_cache .hypothesis
