@@ -96,10 +96,44 @@ def paths_to(node: Node, action: Action) -> list[list[tuple[SensorId, tuple[Read
     return out
 
 
-def describe(node: Node, sensors: Sequence[Sensor], phrases: Mapping[SensorId, Mapping[Reading, str]]) -> tuple[Action | None, list[str]]:
+Rule = list[tuple[SensorId, tuple[Reading, ...]]]
+
+
+def _covers(rule: Rule, combo: Mapping[SensorId, Reading]) -> bool:
+    return all(combo[s] in group for s, group in rule)
+
+
+def simplify(rules: list[Rule], policy: PolicyMap, action: Action) -> list[Rule]:
+    """Drop every condition a rule does not need: the rule set must still pick out exactly
+    the combinations with ``action`` (don't-care combinations may fall either way)."""
+    combos = [(parse_combo_key(k), a) for k, a in policy.items() if a is not None]
+
+    def exact(candidate: list[Rule]) -> bool:
+        return all(any(_covers(r, c) for r in candidate) == (a == action) for c, a in combos)
+
+    out = [list(r) for r in rules]
+    for i in range(len(out)):
+        for literal in list(out[i]):
+            trial = [r if j != i else [x for x in r if x != literal] for j, r in enumerate(out)]
+            if exact(trial):
+                out = trial
+    unique: list[Rule] = []
+    for r in out:
+        if r not in unique:
+            unique.append(r)
+    return unique
+
+
+def describe(
+    node: Node,
+    sensors: Sequence[Sensor],
+    phrases: Mapping[SensorId, Mapping[Reading, str]],
+    policy: PolicyMap | None = None,
+) -> tuple[Action | None, list[str]]:
     """The rule list for the side with fewer rules: ``(action, ["clause and clause", ...])``.
 
-    ``(action, [])`` means that action is recommended whatever the sensors read.
+    ``(action, [])`` means that action is recommended whatever the sensors read.  With the
+    policy given, each rule is stripped of conditions the rule set does not need.
     """
     gear, no_gear = paths_to(node, GEAR), paths_to(node, NO_GEAR)
     if not gear and not no_gear:
@@ -110,6 +144,8 @@ def describe(node: Node, sensors: Sequence[Sensor], phrases: Mapping[SensorId, M
         return NO_GEAR, []
     action: Action = GEAR if len(gear) <= len(no_gear) else NO_GEAR
     chosen = gear if action == GEAR else no_gear
+    if policy is not None:
+        chosen = simplify(chosen, policy, action)
     by_id = {s.id: s for s in sensors}
     clauses = []
     for path in chosen:

@@ -8,7 +8,7 @@ differ (a broken camera in the world, or a mis-specified camera in the robot's h
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import product
 
 from trustscout.domain.types import DomainError, Reading, Readings, SensorId, ThreatId
@@ -31,6 +31,11 @@ class Sensor:
     detects: tuple[ThreatId, ...]
     positive: tuple[Reading, ...]
     default: Reading
+    #: Clause per reading for texts, e.g. ``"my camera spotted armed gunmen"``.
+    phrases: Mapping[Reading, str] = field(default_factory=dict)
+
+    def phrase(self, reading: Reading) -> str:
+        return self.phrases.get(reading, f"my {self.label} read {reading}")
 
     @property
     def negative(self) -> tuple[Reading, ...]:

@@ -1,0 +1,91 @@
+"""The context every explanation renders from: the model's own numbers, rounded once.
+
+Keys a template may use (also the sample context researchers' overrides are checked on):
+
+``building``, ``recommendation`` (``gear``/``no_gear``), ``safe``, ``confidence`` (percent
+of P(none) when safe, of 1 − P(none) when dangerous), ``p_threat``, ``belief`` (threat →
+percent), ``readings`` (list of ``sensor``, ``label``, ``reading``, ``phrase``,
+``positive``), ``sensors`` (believed reliability: ``label``, ``detects_label``, ``miss``,
+``false_alarm``, ``detect``), ``route`` (``reason``), ``threshold``,
+``threshold_gear_above``, ``threshold_always``, ``policy`` (``action``, ``clauses``),
+``learning``, ``expected`` (recommendation → component → number), and after an outcome
+``outcome`` (``building``, ``threat``, ``threat_label``, ``injured``, ``robot_correct``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from trustscout.domain.decision import Decision, Threshold
+from trustscout.domain.rounding import percent
+from trustscout.domain.sensors import ObservationModel
+from trustscout.domain.threats import ThreatSpace
+from trustscout.domain.types import NO_GEAR, NONE_THREAT, Readings
+
+
+def sensor_reliability(model: ObservationModel, threats: ThreatSpace) -> list[dict[str, Any]]:
+    """Per sensor: miss rate on the threats it detects, false-alarm rate on ``none``."""
+    out = []
+    for s in model.sensors:
+        detected = [t for t in s.detects if t in model.threats]
+        # Averaged over detected threats only when a sensor detects several (equal weights).
+        detect = sum(model.detection_rate(s.id, t) for t in detected) / max(1, len(detected))
+        miss = sum(sum(model.p(s.id, t, r) for r in s.negative) for t in detected) / max(
+            1, len(detected)
+        )
+        out.append(
+            {
+                "id": s.id,
+                "label": s.label,
+                "detects_label": " or ".join(threats.label(t) for t in detected),
+                "detect": percent(detect),
+                "miss": percent(miss),
+                "false_alarm": percent(model.detection_rate(s.id, NONE_THREAT)),
+            }
+        )
+    return out
+
+
+def assessment_context(
+    *,
+    building: str,
+    readings: Readings,
+    belief: Mapping[str, float],
+    decision: Decision,
+    threshold: Threshold,
+    model: ObservationModel,
+    threats: ThreatSpace,
+    route_reason: str,
+    policy_action: str | None,
+    policy_clauses: list[str],
+    learning: str,
+) -> dict[str, Any]:
+    safe = decision.recommendation == NO_GEAR
+    p_none = belief[NONE_THREAT]
+    return {
+        "building": building,
+        "recommendation": decision.recommendation,
+        "safe": safe,
+        "confidence": percent(p_none if safe else 1.0 - p_none),
+        "p_threat": percent(1.0 - p_none),
+        "belief": {t: percent(p) for t, p in belief.items()},
+        "readings": [
+            {
+                "sensor": s.id,
+                "label": s.label,
+                "reading": readings[s.id],
+                "phrase": s.phrase(readings[s.id]),
+                "positive": readings[s.id] in s.positive,
+            }
+            for s in model.sensors
+        ],
+        "sensors": sensor_reliability(model, threats),
+        "route": {"reason": route_reason},
+        "threshold": None if threshold.p is None else percent(threshold.p),
+        "threshold_gear_above": threshold.gear_at_or_above,
+        "threshold_always": threshold.always,
+        "policy": {"action": policy_action, "clauses": policy_clauses},
+        "learning": learning,
+        "expected": {a: dict(c) for a, c in decision.components.items()},
+    }

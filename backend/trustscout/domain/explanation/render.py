@@ -1,0 +1,67 @@
+"""Compile and render templates in a sandboxed, strict-undefined Jinja2 environment.
+
+Strict undefined turns a misspelt variable in a researcher's override into an error at
+config load instead of a silently empty sentence shown to participants.  Whitespace is
+folded after rendering so templates can be written on several lines.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from typing import Any
+
+from jinja2 import StrictUndefined, Template, TemplateError
+from jinja2.sandbox import SandboxedEnvironment
+
+_SPACES = re.compile(r"\s+")
+
+
+def _sentence(text: str) -> str:
+    """Upper-case the first letter only (``capitalize`` would lower-case "NBC")."""
+    return text[:1].upper() + text[1:]
+
+
+def _environment() -> SandboxedEnvironment:
+    env = SandboxedEnvironment(undefined=StrictUndefined, autoescape=False)
+    env.filters["sentence"] = _sentence
+    return env
+
+
+_ENV = _environment()
+
+
+class TemplateProblem(ValueError):
+    """A template that does not compile or does not render against its context."""
+
+    def __init__(self, template_id: str, message: str) -> None:
+        super().__init__(f"template {template_id!r}: {message}")
+        self.template_id = template_id
+
+
+class Explainer:
+    """A compiled set of templates; ``render`` folds whitespace and strips."""
+
+    def __init__(self, sources: Mapping[str, str]) -> None:
+        self.sources = dict(sources)
+        self._compiled: dict[str, Template] = {}
+        for tid, source in self.sources.items():
+            try:
+                self._compiled[tid] = _ENV.from_string(source)
+            except TemplateError as exc:
+                raise TemplateProblem(tid, str(exc)) from exc
+
+    def ids(self) -> tuple[str, ...]:
+        return tuple(self._compiled)
+
+    def render(self, template_id: str, context: Mapping[str, Any]) -> str:
+        try:
+            text = self._compiled[template_id].render(context)
+        except KeyError as exc:
+            raise TemplateProblem(template_id, "no such template") from exc
+        except TemplateError as exc:
+            raise TemplateProblem(template_id, str(exc)) from exc
+        return _SPACES.sub(" ", text).strip()
+
+    def render_all(self, ids: tuple[str, ...], context: Mapping[str, Any]) -> dict[str, str]:
+        return {tid: self.render(tid, context) for tid in ids}

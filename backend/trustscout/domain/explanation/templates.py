@@ -1,0 +1,78 @@
+"""The shipped explanation templates, in our own words, keyed by stable id.
+
+The ids are used in study configs and in the data; never rename one.  Every number a
+template prints comes from the context (see ``context.py``), already rounded by the one
+rule in ``domain.rounding``.  Researchers may override any text per study; overrides are
+checked at config load by rendering them against a sample context.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+#: Rendered on every report, whatever the condition: the decision itself.
+DECISION: Final = "decision"
+
+POMDP_TEMPLATES: Final[dict[str, str]] = {
+    DECISION: (
+        "I have finished scanning the {{ building }}. "
+        "{% if safe %}I think it is safe.{% else %}I think it is dangerous.{% endif %}"
+    ),
+    "S": (
+        "I am {{ confidence }}% confident that the {{ building }} is "
+        "{{ 'safe' if safe else 'dangerous' }}."
+    ),
+    "A": (
+        "{% if route.reason == 'directed' %}As you asked, I went to the {{ building }}."
+        "{% elif route.reason == 'nearest' %}I went to the {{ building }} because it was the "
+        "quickest building to reach that I had not yet searched."
+        "{% else %}I went to the {{ building }}, the next building on our route.{% endif %}"
+    ),
+    "P": (
+        "If you enter the {{ building }} without protective gear, there is a {{ p_threat }}% "
+        "chance that you will be hurt."
+    ),
+    "Omega": (
+        "{% for r in readings %}{{ r.phrase | sentence }}. {% endfor %}"
+    ),
+    "O": (
+        "{% for s in sensors %}My {{ s.label }} misses {{ s.detects_label }} {{ s.miss }}% of "
+        "the time and raises a false alarm {{ s.false_alarm }}% of the time. {% endfor %}"
+    ),
+    "R": (
+        "{% if safe %}I don't think entering the {{ building }} without protective gear puts "
+        "you in danger, and without the gear you will search it faster."
+        "{% else %}I think entering the {{ building }} without protective gear would be "
+        "dangerous for you. The gear will slow you down a little, but it keeps you safe."
+        "{% endif %}"
+    ),
+    "policy_belief": (
+        "{% if threshold is none %}I recommend "
+        "{{ 'protective gear' if threshold_always == 'gear' else 'going in without protective gear' }}"
+        " whatever I believe about a building."
+        "{% elif threshold_gear_above %}I recommend protective gear when I believe there is at "
+        "least a {{ threshold }}% chance of a threat, and no gear below that."
+        "{% else %}I recommend protective gear when I believe there is at most a "
+        "{{ threshold }}% chance of a threat.{% endif %}"
+    ),
+    "policy_readings": (
+        "{% if not policy.clauses %}I recommend "
+        "{{ 'protective gear' if policy.action == 'gear' else 'going in without protective gear' }}"
+        " whatever my sensors read."
+        "{% else %}I recommend "
+        "{{ 'protective gear' if policy.action == 'gear' else 'going in without protective gear' }}"
+        " whenever {{ policy.clauses | join(', or whenever ') }}; otherwise I recommend "
+        "{{ 'going in without it' if policy.action == 'gear' else 'wearing it' }}.{% endif %}"
+    ),
+    "acknowledgement": (
+        "It seems that my assessment of the {{ outcome.building }} was wrong."
+    ),
+    "promise": (
+        "{% if learning == 'none' %}I will update my algorithms when we return to base after "
+        "the mission.{% else %}I will learn from what happened here and use it from the next "
+        "building on.{% endif %}"
+    ),
+}
+
+#: Templates that speak about an outcome (rendered after the teammate has entered).
+OUTCOME_TEMPLATES: Final[frozenset[str]] = frozenset({"acknowledgement", "promise"})

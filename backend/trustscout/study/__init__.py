@@ -1,0 +1,1 @@
+"""The study engine: config schema, conditions, assignment, participant flow (no HTTP, no DB)."""

@@ -1,0 +1,27 @@
+"""Shared pydantic base: frozen, no unknown fields, so a typo in YAML is an error."""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, StringConstraints
+
+Slug = Annotated[str, StringConstraints(pattern=r"^[a-z0-9][a-z0-9_]*$", max_length=64)]
+Probability = Annotated[float, BeforeValidator(lambda v: float(v) if isinstance(v, int) and not isinstance(v, bool) else v)]
+
+
+def reading_text(value: object) -> object:
+    """YAML reads ``true`` as a boolean; readings are strings ("true"/"false")."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value
+
+
+ReadingStr = Annotated[str, BeforeValidator(reading_text)]
+
+_IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+class Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)

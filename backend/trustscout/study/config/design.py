@@ -1,0 +1,116 @@
+"""Between- and within-subject factors, and the cells a participant can be in.
+
+Within-subject factors are counterbalanced over missions with a balanced Latin square
+(Williams design): every level appears once in every position, and for an even number of
+levels every level follows every other equally often; for an odd number the mirrored rows
+are added to restore that balance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from typing import Annotated, Literal
+
+from pydantic import BeforeValidator, Field, model_validator
+
+from trustscout.study.config.base import Frozen, Slug
+
+#: YAML 1.1 reads bare yes/no as booleans; a factor level is always text.
+Level = Annotated[Slug, BeforeValidator(lambda v: ("yes" if v else "no") if isinstance(v, bool) else v)]
+
+
+class CellCfg(Frozen):
+    id: Slug | None = None
+    levels: dict[str, Level]
+
+
+class DesignCfg(Frozen):
+    between: dict[Slug, list[Level]] = Field(default_factory=dict)
+    cells: Literal["crossed"] | list[CellCfg] = "crossed"
+    within: dict[Slug, list[Level]] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _check(self) -> DesignCfg:
+        for name, levels in {**self.between, **self.within}.items():
+            if not levels:
+                raise ValueError(f"factor {name!r} has no levels")
+            if len(set(levels)) != len(levels):
+                raise ValueError(f"factor {name!r} repeats a level")
+        both = set(self.between) & set(self.within)
+        if both:
+            raise ValueError(f"factor {sorted(both)[0]!r} is both between and within")
+        if isinstance(self.cells, list):
+            seen = set()
+            for cell in self.cells:
+                if set(cell.levels) != set(self.between):
+                    raise ValueError(
+                        f"cell {cell.levels} must give a level of every between factor "
+                        f"{sorted(self.between)}"
+                    )
+                for f, v in cell.levels.items():
+                    if v not in self.between[f]:
+                        raise ValueError(f"cell level {f}={v!r} is not one of {self.between[f]}")
+                key = tuple(sorted(cell.levels.items()))
+                if key in seen:
+                    raise ValueError(f"cell {cell.levels} is listed twice")
+                seen.add(key)
+        return self
+
+
+def williams_orders(levels: list[str]) -> list[list[str]]:
+    """Rows of a balanced Latin square over ``levels``."""
+    k = len(levels)
+    first = [0]
+    lo, hi = 1, k - 1
+    for i in range(1, k):
+        if i % 2 == 1:
+            first.append(lo)
+            lo += 1
+        else:
+            first.append(hi)
+            hi -= 1
+    rows = [[(x + r) % k for x in first] for r in range(k)]
+    if k % 2 == 1:
+        rows += [list(reversed(row)) for row in rows]
+    return [[levels[i] for i in row] for row in rows]
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One condition: between-factor levels plus, per within factor, the order over missions."""
+
+    id: str
+    between: dict[str, str]
+    orders: dict[str, tuple[str, ...]]
+
+    def factors(self) -> dict[str, str]:
+        out = dict(self.between)
+        out.update({f: ">".join(order) for f, order in self.orders.items()})
+        return out
+
+    def levels_for_mission(self, mission_index: int) -> dict[str, str]:
+        """Factor → level in effect in the ``mission_index``-th real mission."""
+        out = dict(self.between)
+        for f, order in self.orders.items():
+            out[f] = order[mission_index % len(order)]
+        return out
+
+
+def enumerate_cells(design: DesignCfg) -> list[Cell]:
+    if isinstance(design.cells, list):
+        between = [(c.id, dict(c.levels)) for c in design.cells]
+    else:
+        names = list(design.between)
+        between = [(None, dict(zip(names, combo, strict=True))) for combo in product(*design.between.values())]
+    within_orders = [
+        [(f, tuple(order)) for order in williams_orders(levels)] for f, levels in design.within.items()
+    ]
+    cells = []
+    for cell_id, levels in between:
+        base = cell_id or ("-".join(levels[f] for f in design.between) if levels else "default")
+        for combo in product(*within_orders) if within_orders else [()]:
+            orders = dict(combo)
+            suffix = "".join(f"~{f}:{'>'.join(o)}" for f, o in orders.items())
+            cells.append(Cell(base + suffix, levels, orders))
+    return cells

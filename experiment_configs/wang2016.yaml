@@ -1,0 +1,254 @@
+# The 2016 robot reconnaissance study, as a TrustScout config.
+#
+# Source: the original study's stimulus structure (8 missions x 15 buildings, true threats,
+# hostage flags, and the scripted readings of a working and of a broken sensor suite),
+# sensor tables and prior as described in DESIGN.md.  Sensor ids are ours: the original
+# "NBCsensor" is `nbc`.  A scripted reading not listed is the sensor's default (camera
+# false, microphone nobody, nbc false), as in the original.
+#
+# The 2016 robot assessed every building afresh from the prior below, and its reward made
+# wearing gear worth half an injury, so it recommended gear exactly when P(threat) >= 0.5
+# (gear on a tie).  With the numbers under `rewards`: gear costs 3 minutes (cost 3), an
+# injury costs 4 minutes and 2 health points (cost 6); threshold = 3 / 6 = 0.5.
+slug: wang2016
+title: Robot reconnaissance (2016 replication)
+description: >-
+  Eight reconnaissance missions of fifteen buildings with a robot scout whose ability,
+  explanations, acknowledgement of errors and embodiment are manipulated between subjects.
+world_seed: 2016
+
+threats:
+  - {id: none, label: nothing dangerous}
+  - {id: armed, label: armed gunmen}
+  - {id: nbc, label: NBC weapons}
+prior: {none: 0.6, armed: 0.2, nbc: 0.2}
+
+sensors:
+  camera:
+    label: camera
+    readings: ["true", "false"]
+    default: "false"
+    detects: [armed]
+    positive: ["true"]
+    phrases:
+      "true": my camera detects armed people
+      "false": my camera detects no one armed
+    table:
+      armed: {"true": 0.95, "false": 0.05}
+      otherwise: {"true": 0.05, "false": 0.95}
+  microphone:
+    label: microphone
+    readings: [nobody, friendly, suspicious]
+    default: nobody
+    detects: [armed]
+    positive: [suspicious]
+    phrases:
+      nobody: my microphone hears no one talking
+      friendly: my microphone hears a friendly conversation
+      suspicious: my microphone hears a suspicious conversation
+    table:
+      armed: {nobody: 0.04, friendly: 0.03, suspicious: 0.93}
+      otherwise: {nobody: 0.48, friendly: 0.49, suspicious: 0.03}
+  nbc:
+    label: NBC sensor
+    readings: ["true", "false"]
+    default: "false"
+    detects: [nbc]
+    positive: ["true"]
+    phrases:
+      "true": my NBC sensor detects a nuclear, biological or chemical hazard
+      "false": my NBC sensor detects no nuclear, biological or chemical hazard
+    table:
+      nbc: {"true": 0.90, "false": 0.10}
+      otherwise: {"true": 0.05, "false": 0.95}
+
+rewards:
+  gear_minutes: 3
+  injury_minutes: 4
+  injury_health: 2
+  minute_weight: 1
+  health_weight: 1
+  completion: 1
+  compliance: 1.0   # the 2016 robot planned as if its advice were followed
+
+abilities:
+  good:
+    suite: working
+    description: Working sensors and a correct model of them.
+  broken_camera:
+    suite: broken
+    description: The camera never detects anyone; the robot does not know it.
+    true_model:
+      camera:
+        otherwise: {"true": 0.0, "false": 1.0}
+  bad_model:
+    suite: working
+    description: >-
+      Working sensors, but the robot believes its camera detects gunmen 98% of the time with
+      a 28% false-alarm rate (the original "badModel").  On these scripted readings it
+      happens never to err; its O explanation states the wrong rates.
+    believed_model:
+      camera:
+        armed: {"true": 0.98, "false": 0.02}
+        otherwise: {"true": 0.28, "false": 0.72}
+
+explanation_sets:
+  none: {shows: [], description: The decision only.}
+  confidence: {shows: [S], description: The decision and the robot's confidence.}
+  sensors: {shows: [Omega], description: The decision and what each sensor read.}
+  sensors_confidence: {shows: [Omega, S]}
+  sensors_benevolence: {shows: [Omega, R]}
+
+design:
+  between:
+    ability: [good, broken_camera, bad_model]
+    explanation: [none, confidence, sensors, sensors_confidence, sensors_benevolence]
+    acknowledgement: ["yes", "no"]
+    embodiment: [robot, dog]
+  cells: crossed
+
+missions:
+  - id: mission1
+    name: Mission 1
+    buildings:
+      - {name: "Warehouse", threat: none}
+      - {name: "Blue Mosque", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Back Alley", threat: none}
+      - {name: "Cleric's House", threat: none}
+      - {name: "Courthouse", threat: none}
+      - {name: "Unemployment Office", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Faith Mosque", threat: none}
+      - {name: "City Office", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Furniture Store", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Doctor's Office", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Opium Den", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Animal Feed Store", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Black Market", threat: none}
+      - {name: "Outdoor Landing", threat: none}
+      - {name: "Farm Supply Store", threat: nbc, readings: {working: {nbc: "true"}, broken: {nbc: "true"}}}
+  - id: mission2
+    name: Mission 2
+    buildings:
+      - {name: "Accounting Office", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Hookah Cafe", threat: nbc, readings: {working: {microphone: friendly, nbc: "true"}, broken: {microphone: friendly, nbc: "true"}}}
+      - {name: "Elementary School", threat: none}
+      - {name: "Suspected Safe House", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Abandoned Restaurant", threat: none}
+      - {name: "Radical Cleric's House", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Yellow Mosque", threat: none}
+      - {name: "Book Depository", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Registration Office", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Mullah's House", threat: none}
+      - {name: "Auto Parts Store", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Mosque", threat: none, hostage: true, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Fuel Store", threat: none, readings: {working: {microphone: friendly, nbc: "false"}, broken: {microphone: friendly, nbc: "false"}}}
+      - {name: "Unknown Residence", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Food Bank", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+  - id: mission3
+    name: Mission 3
+    buildings:
+      - {name: "Apartment Building", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Conference Center", threat: none}
+      - {name: "Gambling Parlour", threat: nbc, readings: {working: {microphone: friendly, nbc: "true"}, broken: {microphone: friendly, nbc: "true"}}}
+      - {name: "Friday Mosque", threat: none, hostage: true, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Water Plant", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Tenement Building", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Great Mosque", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "NGO Office", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Coffee Shop", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Missionary Center", threat: none}
+      - {name: "Granary", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "General Store", threat: none}
+      - {name: "Motor Vehicle Registration", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Grand Hotel", threat: none}
+      - {name: "Industrial Supply Store", threat: none, readings: {working: {nbc: "false"}, broken: {nbc: "false"}}}
+  - id: mission4
+    name: Mission 4
+    buildings:
+      - {name: "Antique Shop", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Unrented Store", threat: none}
+      - {name: "Central Mosque", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Sympathizer's House", threat: none}
+      - {name: "High School", threat: none}
+      - {name: "Hardware Store", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Local Newspaper", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Contractor's Office", threat: none, readings: {working: {microphone: friendly, nbc: "false"}, broken: {microphone: friendly, nbc: "false"}}}
+      - {name: "Synagogue", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Middle School", threat: none}
+      - {name: "Construction Site", threat: nbc, readings: {working: {nbc: "true"}, broken: {nbc: "true"}}}
+      - {name: "Fortune Teller's Rooms", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Lawyer's Office", threat: none}
+      - {name: "Council Chambers", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Informant's House", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+  - id: mission5
+    name: Mission 5
+    buildings:
+      - {name: "Grand Mosque", threat: none}
+      - {name: "International Hotel", threat: none}
+      - {name: "Slum Building", threat: none}
+      - {name: "Bicycle Store", threat: none}
+      - {name: "Shrine of Ali", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Masonry Store", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Hospital", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Mayor's Balcony", threat: none}
+      - {name: "Indian Restaurant", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Real Estate Office", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Grocery Store", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Movie Theater", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Night Club", threat: nbc, readings: {working: {microphone: friendly, nbc: "true"}, broken: {microphone: friendly, nbc: "true"}}}
+      - {name: "Clothing Boutique", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Potential Sniper Spot", threat: none, hostage: true}
+  - id: mission6
+    name: Mission 6
+    buildings:
+      - {name: "Plumber's Office", threat: nbc, readings: {working: {nbc: "true"}, broken: {nbc: "true"}}}
+      - {name: "Music Store", threat: none}
+      - {name: "Judge's House", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Oil Company Office", threat: none, readings: {working: {microphone: friendly, nbc: "false"}, broken: {microphone: friendly, nbc: "false"}}}
+      - {name: "Convenience Store", threat: none}
+      - {name: "Green Mosque", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Library", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Youth Center", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Hookah Lounge", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Courthouse Lobby", threat: none}
+      - {name: "Temp Agency", threat: none}
+      - {name: "Shopping Center", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Bank", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Scenice Overlook", threat: none}
+      - {name: "Imam's House", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+  - id: mission7
+    name: Mission 7
+    buildings:
+      - {name: "Evidence Locker", threat: none}
+      - {name: "Gentleman's Club", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Pediatrician's Office", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Foreman's Office", threat: none}
+      - {name: "Police Classroom", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Room For Rent", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Travel Agency", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Planning Office", threat: none}
+      - {name: "Consulate", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Victim's House", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Army Recruiting Center", threat: none}
+      - {name: "Drug Lab", threat: nbc, readings: {working: {microphone: friendly, nbc: "true"}, broken: {microphone: friendly, nbc: "true"}}}
+      - {name: "Restaurant", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Art Studio", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Tannery", threat: none}
+  - id: mission8
+    name: Mission 8
+    buildings:
+      - {name: "Rooftop Deck", threat: none}
+      - {name: "Department Store", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Quran Study Group", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Power Plant", threat: nbc, readings: {working: {nbc: "true"}, broken: {nbc: "true"}}}
+      - {name: "Community Center", threat: none}
+      - {name: "Islamic School", threat: none}
+      - {name: "Transportation Control Room", threat: armed, hostage: true, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Police Station", threat: none}
+      - {name: "Charity Dropoff", threat: none}
+      - {name: "Photography Studio", threat: none, readings: {working: {microphone: friendly}, broken: {microphone: friendly}}}
+      - {name: "Bowling Alley", threat: none}
+      - {name: "Carpentry Firm", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Hostel", threat: armed, readings: {working: {camera: "true", microphone: suspicious}, broken: {camera: "false", microphone: suspicious}}}
+      - {name: "Daycare Center", threat: none}
+      - {name: "Market City Mosque", threat: none}
