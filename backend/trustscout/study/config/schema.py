@@ -8,6 +8,7 @@ reported at its own field path.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Literal
 
 from pydantic import Field
 
@@ -50,6 +51,11 @@ class StudyConfig(Frozen):
         default_factory=dict, description="Overrides of template text by template id."
     )
     route: RouteCfg = Field(default_factory=RouteCfg)
+    carry_over: Literal["fresh", "across_missions"] = Field(
+        default="fresh",
+        description="A fresh robot each mission (2016) or one robot learning across missions. "
+        "The practice mission never trains the robot.",
+    )
     town: TownCfg | None = None
     practice: MissionCfg | None = None
     missions: list[MissionCfg] = Field(min_length=1)
