@@ -24,10 +24,14 @@ def repeat(fn: Callable[[], object], n: int, warmup: int = 20) -> list[float]:
 def summary(samples: list[float], unit: float = 1e-3, label: str = "ms") -> str:
     s = sorted(samples)
     p99 = s[min(len(s) - 1, int(0.99 * len(s)))]
-    return (f"median {statistics.median(s) / unit:.4f} {label}, p99 {p99 / unit:.4f} {label}, "
-            f"n={len(s)}")
+    return (
+        f"median {statistics.median(s) / unit:.4f} {label}, p99 {p99 / unit:.4f} {label}, "
+        f"n={len(s)}"
+    )
 
 
 def machine() -> str:
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}, {platform.system()} {platform.release()}")
+    return (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, {platform.system()} {platform.release()}"
+    )

@@ -17,7 +17,7 @@ import numpy as np
 from trustscout.domain.belief import posterior
 from trustscout.domain.canonical import digest
 from trustscout.domain.decision import Decision, Threshold, decide, threshold
-from trustscout.domain.explanation.context import assessment_context
+from trustscout.domain.explanation.context import assessment_context, sensor_reliability
 from trustscout.domain.explanation.render import Explainer
 from trustscout.domain.explanation.templates import OUTCOME_TEMPLATES
 from trustscout.domain.policy_tree import Node, PolicyMap, build_tree, describe
@@ -118,6 +118,7 @@ class Robot:
         )
         self.reward = self.spec.reward.with_compliance(self._state["compliance"])
         self._policy_cache: tuple[PolicyMap, Node, Action | None, list[str]] | None = None
+        self._reliability = sensor_reliability(self.model, self.spec.threats)
 
     # -- reasoning -----------------------------------------------------------------------
     def policy(self) -> tuple[PolicyMap, Node, Action | None, list[str]]:
@@ -154,6 +155,7 @@ class Robot:
             policy_action=p_action,
             policy_clauses=p_clauses,
             learning=self.spec.learning,
+            reliability=self._reliability,
         )
         ids = tuple(t for t in self.spec.explainer.ids() if t not in OUTCOME_TEMPLATES)
         texts = self.spec.explainer.render_all(ids, context)

@@ -1,0 +1,5 @@
+"""``python -m trustscout.cli`` runs the ``trustscout`` command."""
+
+from trustscout.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,60 @@
+"""Every number a participant reads equals the model's own number after the shared rule."""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+from itertools import product
+
+import pytest
+from hypothesis import given
+from tests.support.models import SENSORS, THREATS, frac_percent, models, priors, spec
+
+from trustscout.domain.robot import Robot
+
+COMBOS = [
+    dict(zip([s.id for s in SENSORS], c, strict=True))
+    for c in product(*(s.readings for s in SENSORS))
+]
+
+
+def numbers(text: str) -> list[int]:
+    return [int(n) for n in re.findall(r"(\d+)%", text)]
+
+
+def exact_posterior(prior, model, obs):
+    joint = {t: Fraction(prior[t]) for t in THREATS}
+    for t in THREATS:
+        for s in SENSORS:
+            joint[t] *= Fraction(model.tables[s.id][t][obs[s.id]])
+    z = sum(joint.values())
+    return {t: float(v / z) for t, v in joint.items()}
+
+
+@pytest.mark.parametrize("obs", COMBOS, ids=lambda c: ",".join(c.values()))
+def test_confidence_and_outcome_likelihood_state_the_belief(obs):
+    robot = Robot.fresh(spec(), 0)
+    a = robot.assess(obs, "Library")
+    b = exact_posterior(robot.spec.threats.prior, robot.model, obs)
+    safe = a.recommendation == "no_gear"
+    assert numbers(a.explanations["S"]) == [frac_percent(b["none"] if safe else 1 - b["none"])]
+    assert numbers(a.explanations["P"]) == [frac_percent(1 - b["none"])]
+    assert ("safe" in a.explanations["S"]) == safe
+
+
+@given(priors(), models(detecting=False))
+def test_sensor_reliability_states_the_believed_model(prior, model):
+    robot = Robot.fresh(spec(model, prior), 0)
+    text = robot.assess(COMBOS[0], "Library").explanations["O"]
+    expected = []
+    for s in SENSORS:
+        det = s.detects[0]
+        miss = sum(Fraction(model.tables[s.id][det][r]) for r in s.negative)
+        fa = sum(Fraction(model.tables[s.id]["none"][r]) for r in s.positive)
+        expected += [frac_percent(float(miss)), frac_percent(float(fa))]
+    assert numbers(text) == expected
+
+
+def test_policy_threshold_text_states_gear_cost_over_injury_cost():
+    text = Robot.fresh(spec(), 0).assess(COMBOS[0], "Library").explanations["policy_belief"]
+    assert numbers(text) == [50]  # 3 / (4 + 2)

@@ -1,0 +1,85 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from trustscout.study.config import ConfigError, load_file, parse_text
+
+BASE = (Path(__file__).resolve().parents[3] / "experiment_configs" / "wang2016.yaml").read_text()
+
+
+def issues_of(text: str) -> list[str]:
+    with pytest.raises(ConfigError) as exc:
+        parse_text(text, "study.yaml")
+    return [str(i) for i in exc.value.issues]
+
+
+def line_of(text: str, needle: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), start=1) if needle in line)
+
+
+def test_an_unknown_threat_in_a_building_names_file_field_and_line():
+    bad = BASE.replace(
+        '{name: "City Office", threat: armed', '{name: "City Office", threat: gunmen', 1
+    )
+    (issue,) = issues_of(bad)
+    assert issue.startswith(
+        f"study.yaml:{line_of(bad, 'City Office')}: missions.0.buildings.7.threat: "
+    )
+    assert "unknown threat 'gunmen'" in issue
+
+
+def test_a_misspelt_field_is_an_error_not_ignored():
+    bad = BASE.replace("gear_minutes: 3", "gear_minuets: 3")
+    found = issues_of(bad)
+    assert any("rewards.gear_minuets: unknown field" in i for i in found)
+    assert any("rewards.gear_minutes: Field required" in i for i in found)
+
+
+def test_every_problem_is_reported_not_only_the_first():
+    bad = BASE.replace(
+        "prior: {none: 0.6, armed: 0.2, nbc: 0.2}", "prior: {none: 0.6, armed: 0.2, nbc: 0.3}"
+    )
+    bad = bad.replace("detects: [nbc]", "detects: [chemicals]")
+    found = issues_of(bad)
+    assert any("prior: prior must sum to 1" in i for i in found)
+    assert any("sensors.nbc.detects.0: unknown threat 'chemicals'" in i for i in found)
+
+
+def test_a_probability_row_that_does_not_sum_to_one_names_its_sensor():
+    bad = BASE.replace(
+        'armed: {"true": 0.95, "false": 0.05}', 'armed: {"true": 0.95, "false": 0.5}'
+    )
+    (issue,) = issues_of(bad)
+    assert "sensors.camera" in issue and "summing to 1" in issue
+
+
+def test_duplicate_keys_are_reported():
+    bad = BASE.replace("world_seed: 2016", "world_seed: 2016\nworld_seed: 7")
+    assert any("world_seed: key appears twice" in i for i in issues_of(bad))
+
+
+def test_a_factor_level_must_be_defined():
+    bad = BASE.replace(
+        "ability: [good, broken_camera, bad_model]", "ability: [good, broken_camera, bad_modle]"
+    )
+    (issue,) = issues_of(bad)
+    assert "design.between.ability.2: ability level 'bad_modle' is not defined" in issue
+
+
+def test_yaml_syntax_errors_give_a_line():
+    (issue,) = issues_of("slug: x\ntitle: [unclosed\n")
+    assert issue.startswith("study.yaml:") and "not valid YAML" in issue
+
+
+def test_a_missing_file_is_a_clear_error(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read file"):
+        load_file(tmp_path / "nope.yaml")
+
+
+def test_boolean_readings_are_text():
+    cfg = parse_text(
+        BASE.replace('readings: ["true", "false"]', "readings: [true, false]", 1), "s.yaml"
+    )
+    assert cfg.sensors["camera"].readings == ["true", "false"]
