@@ -29,7 +29,9 @@ def register(sub: Any) -> None:
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=conditions)
 
-    pv = ss.add_parser("preview", help="Run every mission of a condition with a teammate who follows.")
+    pv = ss.add_parser(
+        "preview", help="Run every mission of a condition with a teammate who follows."
+    )
     pv.add_argument("file")
     pv.add_argument("--condition", help="One condition id (default: every condition).")
     pv.add_argument("--json", action="store_true")
@@ -44,8 +46,10 @@ def register(sub: Any) -> None:
 
 def validate(args: argparse.Namespace) -> int:
     cfg = load_file(args.file)
-    print(f"ok: {args.file}: study {cfg.slug!r}, {len(cells(cfg))} conditions, "
-          f"{len(cfg.missions)} missions" + (" + practice" if cfg.practice else ""))
+    print(
+        f"ok: {args.file}: study {cfg.slug!r}, {len(cells(cfg))} conditions, "
+        f"{len(cfg.missions)} missions" + (" + practice" if cfg.practice else "")
+    )
     return 0
 
 
@@ -81,18 +85,24 @@ def preview(args: argparse.Namespace) -> int:
 
 
 def _print_preview(result: dict[str, Any]) -> None:
-    print(f"== condition {result['condition']}: "
-          + ", ".join(f"{k}={v}" for k, v in result["factors"].items()))
+    print(
+        f"== condition {result['condition']}: "
+        + ", ".join(f"{k}={v}" for k, v in result["factors"].items())
+    )
     for mission in result["missions"]:
         errors = sum(1 for b in mission["buildings"] if not b["robot_correct"])
-        print(f"-- {mission['name']} ({mission['id']}{', practice' if mission['practice'] else ''}): "
-              f"{errors} robot error(s) in {len(mission['buildings'])} buildings")
+        print(
+            f"-- {mission['name']} ({mission['id']}{', practice' if mission['practice'] else ''}): "
+            f"{errors} robot error(s) in {len(mission['buildings'])} buildings"
+        )
         for b in mission["buildings"]:
             readings = ", ".join(f"{k}={v}" for k, v in b["readings"].items())
             belief = ", ".join(f"{k} {v:.3f}" for k, v in b["belief"].items())
             mark = "right" if b["robot_correct"] else "WRONG"
-            print(f"  {b['step']:>2}. {b['building']} [{b['threat']}] {readings} | {belief} "
-                  f"-> {b['recommendation']} ({mark})")
+            print(
+                f"  {b['step']:>2}. {b['building']} [{b['threat']}] {readings} | {belief} "
+                f"-> {b['recommendation']} ({mark})"
+            )
             print(f"      says: {b['text']}")
             if b["after"]:
                 print(f"      then: {b['after']}")

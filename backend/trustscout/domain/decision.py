@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 from trustscout.domain.reward import COMPONENTS, RewardModel, dot
 from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, NONE_THREAT, Action, ThreatId
@@ -42,10 +43,8 @@ def decide(reward: RewardModel, belief: Mapping[ThreatId, float]) -> Decision:
     threats = tuple(belief)
     alpha = reward.alpha(threats)
     values = {a: dot(alpha[a], belief) for a in ACTIONS}
-    components = {
-        a: {k: dot(v, belief) for k, v in reward.component_alpha(a, threats).items()}
-        for a in ACTIONS
-    }
+    comps = reward.components_alpha(threats)
+    components = {a: {k: dot(v, belief) for k, v in comps[a].items()} for a in ACTIONS}
     recommendation, tie = choose(values)
     return Decision(values, components, recommendation, tie)
 
@@ -64,6 +63,7 @@ class Threshold:
     always: Action | None = None
 
 
+@lru_cache(maxsize=64)
 def threshold(reward: RewardModel, threats: tuple[ThreatId, ...]) -> Threshold:
     """Solve ``Δ = 0`` along P(threat): ``Δ = δ_none + P(threat)·(δ_threat − δ_none)``."""
     alpha = reward.alpha(threats)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 from trustscout.domain.sensors import Sensor
 from trustscout.domain.types import GEAR, NO_GEAR, Action, Reading, SensorId, parse_combo_key
@@ -46,8 +46,11 @@ def build_tree(policy: PolicyMap, sensors: Sequence[Sensor]) -> Node:
     index = {s.id: i for i, s in enumerate(sensors)}
     readings = {s.id: s.readings for s in sensors}
 
-    @lru_cache(maxsize=None)
-    def best(subset: tuple[tuple[tuple[Reading, ...], Action | None], ...], remaining: tuple[SensorId, ...]) -> Node:
+    @cache
+    def best(
+        subset: tuple[tuple[tuple[Reading, ...], Action | None], ...],
+        remaining: tuple[SensorId, ...],
+    ) -> Node:
         actions = {a for _, a in subset if a is not None}
         if len(actions) <= 1 or not remaining:
             if len(actions) > 1:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 from trustscout.domain.types import ACTIONS, GEAR, NONE_THREAT, Action, ThreatId, other
 
@@ -78,11 +79,13 @@ class RewardModel:
 
     def alpha(self, threats: tuple[ThreatId, ...]) -> dict[Action, dict[ThreatId, float]]:
         """One alpha vector per recommendation: ``V(b) = max_a α_a · b`` is piecewise linear."""
-        vectors: dict[Action, dict[ThreatId, float]] = {}
-        for a in ACTIONS:
-            comps = self.component_alpha(a, threats)
-            vectors[a] = {t: sum(comps[k][t] for k in COMPONENTS) for t in threats}
-        return vectors
+        return _alpha(self, threats)[0]
+
+    def components_alpha(
+        self, threats: tuple[ThreatId, ...]
+    ) -> dict[Action, dict[str, dict[ThreatId, float]]]:
+        """Per recommendation, the per-component alpha vectors (cached with ``alpha``)."""
+        return _alpha(self, threats)[1]
 
     def with_compliance(self, compliance: float) -> RewardModel:
         return RewardModel(
@@ -94,6 +97,15 @@ class RewardModel:
             self.completion,
             compliance,
         )
+
+
+@lru_cache(maxsize=64)
+def _alpha(
+    reward: RewardModel, threats: tuple[ThreatId, ...]
+) -> tuple[dict[Action, dict[ThreatId, float]], dict[Action, dict[str, dict[ThreatId, float]]]]:
+    comps = {a: reward.component_alpha(a, threats) for a in ACTIONS}
+    vectors = {a: {t: sum(comps[a][k][t] for k in COMPONENTS) for t in threats} for a in ACTIONS}
+    return vectors, comps
 
 
 def dot(vector: Mapping[ThreatId, float], belief: Mapping[ThreatId, float]) -> float:

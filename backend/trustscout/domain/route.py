@@ -54,8 +54,12 @@ def lookahead_next(
     return Leg(first, travel_minutes(pos[current], pos[first], speed), "nearest")
 
 
-def directed_next(mission: Mission, current: int, visited: Sequence[int], choice: int, speed: float) -> Leg:
+def directed_next(
+    mission: Mission, current: int, visited: Sequence[int], choice: int, speed: float
+) -> Leg:
     if choice in visited or choice == current or not 0 <= choice < len(mission.buildings):
         raise ValueError(f"building {choice} is not an unvisited building of this mission")
     pos = mission.buildings
-    return Leg(choice, travel_minutes(pos[current].position, pos[choice].position, speed), "directed")
+    return Leg(
+        choice, travel_minutes(pos[current].position, pos[choice].position, speed), "directed"
+    )

@@ -101,7 +101,9 @@ class ObservationModel:
         for s in self.sensors:
             if s.id not in readings:
                 raise DomainError(f"missing reading for sensor {s.id!r}")
-            value = str(readings[s.id]).lower() if isinstance(readings[s.id], bool) else readings[s.id]
+            value = (
+                str(readings[s.id]).lower() if isinstance(readings[s.id], bool) else readings[s.id]
+            )
             if value not in s.readings:
                 raise DomainError(
                     f"sensor {s.id!r} cannot read {value!r}; it reads {', '.join(s.readings)}"
@@ -137,4 +139,8 @@ class ObservationModel:
         threats: tuple[ThreatId, ...],
         data: Mapping[str, Mapping[str, Mapping[str, float]]],
     ) -> ObservationModel:
-        return cls(sensors, threats, {s: {t: dict(row) for t, row in tab.items()} for s, tab in data.items()})
+        return cls(
+            sensors,
+            threats,
+            {s: {t: dict(row) for t, row in tab.items()} for s, tab in data.items()},
+        )

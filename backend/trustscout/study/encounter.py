@@ -33,7 +33,11 @@ def visit_order(cfg: StudyConfig, mission: MissionCfg) -> list[int]:
 
 
 def assess(
-    cfg: StudyConfig, setup: RobotSetup, robot: Robot, mission: MissionCfg, index: int,
+    cfg: StudyConfig,
+    setup: RobotSetup,
+    robot: Robot,
+    mission: MissionCfg,
+    index: int,
     route_reason: str = "planned",
 ) -> Assessment:
     building = build_mission(cfg, mission).buildings[index]
@@ -54,7 +58,11 @@ def shown_after(setup: RobotSetup, report: OutcomeReport) -> Shown:
 
 
 def resolve(
-    cfg: StudyConfig, robot: Robot, mission: MissionCfg, index: int, assessment: Assessment,
+    cfg: StudyConfig,
+    robot: Robot,
+    mission: MissionCfg,
+    index: int,
+    assessment: Assessment,
     action: Action,
 ) -> OutcomeReport:
     threat = build_mission(cfg, mission).buildings[index].threat

@@ -60,7 +60,9 @@ def assessment_context(
     policy_action: str | None,
     policy_clauses: list[str],
     learning: str,
+    reliability: list[dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
+    """``reliability`` may be passed precomputed: it changes only when the model does."""
     safe = decision.recommendation == NO_GEAR
     p_none = belief[NONE_THREAT]
     return {
@@ -80,7 +82,7 @@ def assessment_context(
             }
             for s in model.sensors
         ],
-        "sensors": sensor_reliability(model, threats),
+        "sensors": reliability if reliability is not None else sensor_reliability(model, threats),
         "route": {"reason": route_reason},
         "threshold": None if threshold.p is None else percent(threshold.p),
         "threshold_gear_above": threshold.gear_at_or_above,

@@ -55,13 +55,26 @@ class Explainer:
         return tuple(self._compiled)
 
     def render(self, template_id: str, context: Mapping[str, Any]) -> str:
-        try:
-            text = self._compiled[template_id].render(context)
-        except KeyError as exc:
-            raise TemplateProblem(template_id, "no such template") from exc
-        except TemplateError as exc:
-            raise TemplateProblem(template_id, str(exc)) from exc
-        return _SPACES.sub(" ", text).strip()
+        return self.render_all((template_id,), context)[template_id]
 
     def render_all(self, ids: tuple[str, ...], context: Mapping[str, Any]) -> dict[str, str]:
-        return {tid: self.render(tid, context) for tid in ids}
+        """Render several templates from one context.
+
+        The context (with the environment's globals) is built once and shared: Jinja2 then
+        skips copying it per template, which is most of the cost of a short template.  A
+        template's own top-level ``{% set %}`` still writes only to its own context.
+        """
+        shared = {**_ENV.globals, **context}
+        out = {}
+        for tid in ids:
+            template = self._compiled.get(tid)
+            if template is None:
+                raise TemplateProblem(tid, "no such template")
+            try:
+                text = _ENV.concat(
+                    template.root_render_func(template.new_context(shared, shared=True))
+                )
+            except TemplateError as exc:
+                raise TemplateProblem(tid, str(exc)) from exc
+            out[tid] = _SPACES.sub(" ", text).strip()
+        return out

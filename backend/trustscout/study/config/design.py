@@ -17,7 +17,9 @@ from pydantic import BeforeValidator, Field, model_validator
 from trustscout.study.config.base import Frozen, Slug
 
 #: YAML 1.1 reads bare yes/no as booleans; a factor level is always text.
-Level = Annotated[Slug, BeforeValidator(lambda v: ("yes" if v else "no") if isinstance(v, bool) else v)]
+Level = Annotated[
+    Slug, BeforeValidator(lambda v: ("yes" if v else "no") if isinstance(v, bool) else v)
+]
 
 
 class CellCfg(Frozen):
@@ -102,9 +104,13 @@ def enumerate_cells(design: DesignCfg) -> list[Cell]:
         between = [(c.id, dict(c.levels)) for c in design.cells]
     else:
         names = list(design.between)
-        between = [(None, dict(zip(names, combo, strict=True))) for combo in product(*design.between.values())]
+        between = [
+            (None, dict(zip(names, combo, strict=True)))
+            for combo in product(*design.between.values())
+        ]
     within_orders = [
-        [(f, tuple(order)) for order in williams_orders(levels)] for f, levels in design.within.items()
+        [(f, tuple(order)) for order in williams_orders(levels)]
+        for f, levels in design.within.items()
     ]
     cells = []
     for cell_id, levels in between:

@@ -87,7 +87,9 @@ def parse_text(text: str, filename: str = "<config>") -> StudyConfig:
         cfg = StudyConfig.model_validate(data)
     except ValidationError as exc:
         for err in exc.errors():
-            loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+            loc = tuple(
+                p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))
+            )
             issues.append(Issue(filename, loc, _line_for(lines, loc), _message(err)))
         raise ConfigError(issues) from None
     issues += [Issue(filename, loc, _line_for(lines, loc), msg) for loc, msg in references(cfg)]
@@ -110,5 +112,7 @@ def load_file(path: str | Path) -> StudyConfig:
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError([Issue(str(path), (), None, f"cannot read file: {exc.strerror}")]) from exc
+        raise ConfigError(
+            [Issue(str(path), (), None, f"cannot read file: {exc.strerror}")]
+        ) from exc
     return parse_text(text, str(path))

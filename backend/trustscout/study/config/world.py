@@ -39,7 +39,8 @@ class GenerateCfg(Frozen):
 
     buildings: int = Field(ge=1, le=200)
     threat_counts: dict[Slug, int] | None = Field(
-        default=None, description="Exact number per threat (the rest are 'none'); else i.i.d. prior."
+        default=None,
+        description="Exact number per threat (the rest are 'none'); else i.i.d. prior.",
     )
     safe_start: int = Field(
         default=0, ge=0, description="No robot error in this many first buildings (error schedule)."
