@@ -85,3 +85,34 @@ def test_changing_rewards_moves_the_threshold():
     cheap_gear = threshold(reward(1.0, gear=1), THREATS).p
     dear_gear = threshold(reward(1.0, gear=5), THREATS).p
     assert cheap_gear == pytest.approx(1 / 6) and dear_gear == pytest.approx(5 / 6)
+
+
+@given(
+    st.fixed_dictionaries(
+        {"none": st.integers(1, 50), "armed": st.integers(1, 50), "nbc": st.integers(1, 50)}
+    ),
+    st.sampled_from(["true", "false"]),
+    st.sampled_from(["nobody", "friendly", "suspicious"]),
+    st.sampled_from(["true", "false"]),
+)
+def test_changing_the_prior_moves_the_decision_as_the_odds_say(weights, cam, mic, nbc):
+    # Gear iff posterior odds of a threat ≥ t / (1 − t), with t = G / L = 1/2 here:
+    # Σ_threat prior(t)·L(t) ≥ prior(none)·L(none), computed exactly.
+    from tests.support.models import TABLES_2016, model_2016
+    from trustscout.domain.belief import posterior
+
+    total = sum(weights.values())
+    prior = {t: w / total for t, w in weights.items()}
+    obs = {"camera": cam, "microphone": mic, "nbc": nbc}
+
+    def lik(t: str) -> Fraction:
+        out = Fraction(1)
+        for s, r in obs.items():
+            out *= Fraction(TABLES_2016[s][t][r])
+        return out
+
+    danger = sum(Fraction(prior[t]) * lik(t) for t in ("armed", "nbc"))
+    safe = Fraction(prior["none"]) * lik("none")
+    assume(danger != safe)
+    got = decide(reward(1.0), posterior(prior, model_2016(), obs).belief).recommendation
+    assert got == ("gear" if danger > safe else "no_gear")
