@@ -113,6 +113,6 @@ def test_changing_the_prior_moves_the_decision_as_the_odds_say(weights, cam, mic
 
     danger = sum(Fraction(prior[t]) * lik(t) for t in ("armed", "nbc"))
     safe = Fraction(prior["none"]) * lik("none")
-    assume(danger != safe)
+    assume(abs(danger - safe) > Fraction(1, 10**6) * (danger + safe))  # away from a float tie
     got = decide(reward(1.0), posterior(prior, model_2016(), obs).belief).recommendation
     assert got == ("gear" if danger > safe else "no_gear")
