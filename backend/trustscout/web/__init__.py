@@ -1,0 +1,1 @@
+"""Page routes: the server-rendered shells the browser loads (participant pages)."""

@@ -1,0 +1,196 @@
+// Survey forms: Likert items, 0–100 sliders, NASA-TLX scales (0–100 in steps of 5),
+// multiple choice, numeric, free text and sensor-reliability estimates. Required answers
+// are checked here for the participant's sake (the server checks again) and the order
+// in which the items were shown is sent with the answers.
+
+import { h, fmt, paragraphs, viewport } from "./dom.js";
+
+let uid = 0;
+const nextId = (prefix) => `${prefix}-${++uid}`;
+
+function options(item) {
+  const raw = item.options || [];
+  return raw.map((o, i) => (typeof o === "object" ? { value: o.value, label: o.label ?? "" } :
+    { value: item.type === "likert" ? i + 1 : o, label: o }));
+}
+
+function itemLabel(item) { return item.prompt ?? item.text ?? item.id; }
+
+/** A fieldset of radio buttons (Likert and single choice) or check boxes (multiple choice). */
+function radioItem(item, ctx) {
+  const name = nextId(`q-${item.id}`);
+  const multiple = item.type === "choice" && item.multiple;
+  const opts = options(item);
+  const group = h("div", { class: item.type === "likert" ? "likert-options" : "choice-options" },
+    opts.map((o) => h("label", {},
+      h("input", { type: multiple ? "checkbox" : "radio", name, value: JSON.stringify(o.value),
+        "aria-label": item.type === "likert" && !o.label ? String(o.value) : null }),
+      item.type === "likert" ? h("span", { class: "likert-point" }, String(o.value)) : null,
+      o.label ? h("span", {}, o.label) : null)));
+  const field = h("fieldset", { class: item.type === "likert" ? "likert" : "choice" },
+    h("legend", {}, itemLabel(item), requiredMark(item, ctx)), hint(item), group);
+  field.read = () => {
+    const checked = [...group.querySelectorAll("input:checked")].map((i) => JSON.parse(i.value));
+    if (multiple) return checked.length ? checked : null;
+    return checked.length ? checked[0] : null;
+  };
+  field.focusTarget = () => group.querySelector("input");
+  return field;
+}
+
+/** A 0–100 slider; an untouched slider is unanswered (its thumb's start is not an answer). */
+function sliderItem(item, ctx, { min = 0, max = 100, step = 1 } = {}) {
+  const lo = item.min ?? min;
+  const hi = item.max ?? max;
+  const inputId = nextId(`q-${item.id}`);
+  const input = h("input", { type: "range", id: inputId, min: lo, max: hi, step: item.step ?? step,
+    value: item.start ?? Math.round((lo + hi) / 2 / (item.step ?? step)) * (item.step ?? step),
+    "aria-describedby": `${inputId}-hint`, "data-touched": "false" });
+  const out = h("output", { class: "range-value", for: inputId, "aria-label": ctx.S.slider_untouched }, "–");
+  const mark = () => { input.dataset.touched = "true"; out.textContent = input.value; out.removeAttribute("aria-label"); };
+  input.addEventListener("input", mark);
+  input.addEventListener("change", mark);
+  const anchors = item.anchors || [item.low_label, item.high_label].filter(Boolean);
+  const field = h("div", { class: `field slider ${item.type}` },
+    h("label", { for: inputId, class: "field-label" }, itemLabel(item), requiredMark(item, ctx)),
+    item.description ? h("span", { class: "hint" }, item.description) : null,
+    h("span", { class: "hint", id: `${inputId}-hint` }, ctx.S.slider_hint),
+    h("div", { class: "range-field" }, input, out),
+    anchors.length ? h("div", { class: "range-anchors" }, anchors.map((a) => h("span", {}, a))) : null);
+  field.read = () => (input.dataset.touched === "true" ? Number(input.value) : null);
+  field.focusTarget = () => input;
+  return field;
+}
+
+function numericItem(item, ctx) {
+  const inputId = nextId(`q-${item.id}`);
+  const input = h("input", { type: "number", id: inputId, inputmode: "decimal",
+    min: item.min, max: item.max, step: item.integer ? 1 : item.step ?? "any" });
+  const range = item.min !== undefined && item.max !== undefined
+    ? h("span", { class: "hint" }, fmt(ctx.S.number_range, { min: item.min, max: item.max })) : null;
+  const field = h("div", { class: "field numeric" },
+    h("label", { for: inputId }, itemLabel(item), requiredMark(item, ctx)), range,
+    h("span", { class: "numeric-input" }, input, item.unit ? h("span", { class: "muted" }, ` ${item.unit}`) : null));
+  field.read = () => {
+    if (input.value.trim() === "" || !input.checkValidity()) return null;
+    const n = Number(input.value);
+    return item.integer && !Number.isInteger(n) ? null : n;
+  };
+  field.focusTarget = () => input;
+  return field;
+}
+
+function textItem(item, ctx) {
+  const inputId = nextId(`q-${item.id}`);
+  const multiline = item.multiline ?? true;
+  const input = multiline
+    ? h("textarea", { id: inputId, maxlength: item.max_length, rows: 4 })
+    : h("input", { type: "text", id: inputId, maxlength: item.max_length, autocomplete: "off" });
+  const field = h("div", { class: "field text" },
+    h("label", { for: inputId }, itemLabel(item), requiredMark(item, ctx)), hint(item), input);
+  field.read = () => (input.value.trim() ? input.value.trim() : null);
+  field.focusTarget = () => input;
+  return field;
+}
+
+function requiredMark(item, ctx) {
+  return item.required === false ? null : h("span", { class: "required-mark" }, ` (${ctx.S.required})`);
+}
+
+function hint(item) { return item.hint || item.description ? h("span", { class: "hint" }, item.hint || item.description) : null; }
+
+function field(item, ctx) {
+  switch (item.type) {
+    case "likert": case "choice": return radioItem(item, ctx);
+    case "slider": case "sensor_estimate": return sliderItem(item, ctx);
+    case "tlx": return sliderItem(item, ctx, { step: 5 });
+    case "numeric": return numericItem(item, ctx);
+    default: return textItem(item, ctx);
+  }
+}
+
+/**
+ * The form for a step's items. Submits {answers, shown_order, client}; a missing required
+ * answer marks the field (text and a dashed border, not colour alone) and moves focus to it.
+ */
+export function surveyForm(step, list, ctx, { submitLabel = ctx.S.survey_submit, testid = "survey-submit", extra = {} } = {}) {
+  const items = [...(list || [])];  // in the order to show (the server shuffles when configured)
+  const fields = items.map((item) => {
+    const f = field(item, ctx);
+    f.dataset.item = item.id;
+    f.item = item;
+    return f;
+  });
+  const problem = h("div", { class: "form-problem", role: "alert" });
+  const submit = h("button", { class: "btn btn-primary btn-large", type: "submit", "data-testid": testid }, submitLabel);
+  const form = h("form", { class: "survey", novalidate: true }, fields, problem, h("div", { class: "actions" }, submit));
+  const shownAt = performance.now();
+  form.addEventListener("submit", async (e) => {
+    e.preventDefault();
+    if (submit.disabled) return;
+    const answers = {};
+    const missing = [];
+    for (const f of fields) {
+      const value = f.read();
+      const wrong = value === null && f.item.required !== false;
+      f.classList.toggle("field-missing", wrong);
+      f.querySelectorAll("input, textarea, select").forEach((i) => i.setAttribute("aria-invalid", String(wrong)));
+      let note = f.querySelector(".field-error");
+      if (wrong && !note) f.append(note = h("p", { class: "field-error" }, ctx.S.answer_required));
+      if (!wrong && note) note.remove();
+      if (wrong) missing.push(f);
+      if (value !== null) answers[f.item.id] = value;
+    }
+    if (missing.length) {
+      problem.replaceChildren(h("div", { class: "notice notice-error" }, h("span", { class: "notice-title" }, ctx.S.answers_missing)));
+      missing[0].focusTarget().focus();
+      return;
+    }
+    problem.replaceChildren();
+    submit.disabled = true;
+    const payload = {
+      answers,
+      shown_order: items.map((i) => i.id),
+      client: { rendered_at: performance.timeOrigin + shownAt, submitted_at: Date.now(),
+        duration_ms: Math.round(performance.now() - shownAt), viewport: viewport() },
+      ...(typeof extra === "function" ? extra() : extra),
+    };
+    if ((await ctx.submit(step, payload)) === null) submit.disabled = false;
+  });
+  return form;
+}
+
+export function renderSurvey(step, ctx) {
+  const survey = step.survey || {};
+  return h("section", { class: "page survey-page", "data-kind": step.kind, "data-survey": survey.id },
+    h("h1", {}, survey.title || step.mission?.name || ""),
+    paragraphs(survey.instructions ?? ""),
+    surveyForm(step, survey.items, ctx));
+}
+
+/**
+ * The comprehension quiz: the same form. A failed attempt with attempts left comes back
+ * as a new quiz step; the previous result's feedback is shown beside the questions.
+ */
+export function renderQuiz(step, ctx) {
+  const last = ctx.lastResult && ctx.lastResult.kind === "quiz" ? ctx.lastResult.result : null;
+  const failed = last && last.passed === false;
+  const items = (step.questions || []).map((q) => ({ ...q, type: "choice", required: true }));
+  const form = surveyForm(step, items, ctx, { submitLabel: ctx.S.quiz_submit });
+  if (failed) {
+    for (const f of form.querySelectorAll("[data-item]")) {
+      const id = f.dataset.item;
+      if (last.correct && last.correct[id] === false) {
+        f.classList.add("field-missing");
+        f.append(h("p", { class: "field-error" }, (last.feedback && last.feedback[id]) || ctx.S.quiz_wrong));
+      }
+    }
+  }
+  return h("section", { class: "page quiz-page", "data-kind": step.kind },
+    h("h1", {}, step.title || ctx.S.quiz_title),
+    failed ? h("div", { class: "notice notice-warning", role: "status" },
+      h("span", { class: "notice-title" }, ctx.S.quiz_retry)) : null,
+    paragraphs(step.text ?? ""),
+    step.pass_rule ? h("p", { class: "muted" }, step.pass_rule) : null,
+    form);
+}
