@@ -1,0 +1,186 @@
+"""Simulated teammates: how a bot participant chooses, and how much it trusts the robot.
+
+Pure models (no I/O, no clock): randomness comes in as a ``random.Random`` the caller
+seeds, so a seeded run makes the same choices.  Each model sees what a participant sees —
+the robot's recommendation and the report shown, then the outcome with the texts shown after
+it — and never the hidden threat before choosing.
+
+Models (``T`` is trust in [0, 1]):
+
+- ``follow``: always takes the recommendation; ``T ≡ 1``.
+- ``never``: always takes the other choice; ``T ≡ 0``.
+- ``random``: follows with probability ``p``; ``T ≡ p``.
+- ``trust``: trust moves with the robot's record.  After an outcome
+
+      robot right:  T' = T + up · (1 − T)
+      robot wrong:  T' = T − down · T · (1 − ack · A) · (1 − explain · E)
+
+  where ``A`` = 1 when the robot acknowledged the error (an ``acknowledgement`` text was
+  shown after the outcome), ``E`` = 1 when its report explained more than the bare decision,
+  and ``ack``, ``explain`` ∈ [0, 1] say how much each softens the fall.  It follows with
+
+      P(follow) = 1 / (1 + exp(−β · (T − θ)))
+
+  so at ``T = θ`` it is a coin toss and ``β`` sets how sharply trust turns into compliance.
+
+A model's trust also answers surveys (``sim.answers``): it is mapped onto each item's scale.
+Outcomes of a simulation therefore follow from these parameters by construction; they are
+a check of the design and the pipeline, never an estimate of how people behave.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+from typing import Literal, Protocol
+
+Choice = Literal["gear", "no_gear"]
+MODEL_NAMES = ("follow", "never", "random", "trust")
+
+
+def other(choice: Choice) -> Choice:
+    return "no_gear" if choice == "gear" else "gear"
+
+
+@dataclass(frozen=True)
+class Shown:
+    """What the participant saw before choosing: the recommendation and the report's ids."""
+
+    recommendation: Choice
+    report_ids: tuple[str, ...] = ()
+
+    @property
+    def explained(self) -> bool:
+        """More than the bare decision (the first report text is always the decision)."""
+        return len(self.report_ids) > 1
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the participant saw after choosing: was the robot right, and the texts after."""
+
+    robot_correct: bool
+    after_ids: tuple[str, ...] = ()
+
+    @property
+    def acknowledged(self) -> bool:
+        return any(i.startswith("acknowledgement") for i in self.after_ids)
+
+
+class HumanModel(Protocol):
+    name: str
+
+    def choose(self, shown: Shown, rng: random.Random) -> Choice: ...
+
+    def observe(self, shown: Shown, outcome: Outcome) -> None: ...
+
+    @property
+    def trust(self) -> float: ...
+
+
+@dataclass
+class AlwaysFollow:
+    name: str = "follow"
+
+    def choose(self, shown: Shown, rng: random.Random) -> Choice:
+        return shown.recommendation
+
+    def observe(self, shown: Shown, outcome: Outcome) -> None:
+        return None
+
+    @property
+    def trust(self) -> float:
+        return 1.0
+
+
+@dataclass
+class NeverFollow:
+    name: str = "never"
+
+    def choose(self, shown: Shown, rng: random.Random) -> Choice:
+        return other(shown.recommendation)
+
+    def observe(self, shown: Shown, outcome: Outcome) -> None:
+        return None
+
+    @property
+    def trust(self) -> float:
+        return 0.0
+
+
+@dataclass
+class FollowWithProbability:
+    p: float = 0.5
+    name: str = "random"
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.p <= 1.0:
+            raise ValueError(f"follow probability {self.p} is not in [0, 1]")
+
+    def choose(self, shown: Shown, rng: random.Random) -> Choice:
+        return shown.recommendation if rng.random() < self.p else other(shown.recommendation)
+
+    def observe(self, shown: Shown, outcome: Outcome) -> None:
+        return None
+
+    @property
+    def trust(self) -> float:
+        return self.p
+
+
+@dataclass
+class TrustDynamic:
+    """Trust that rises when the robot is right and falls when it is wrong (module docstring)."""
+
+    initial: float = 0.6
+    up: float = 0.1
+    down: float = 0.35
+    ack: float = 0.5
+    explain: float = 0.3
+    beta: float = 8.0
+    theta: float = 0.4
+    name: str = "trust"
+    history: list[float] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        for key in ("initial", "up", "down", "ack", "explain", "theta"):
+            value = getattr(self, key)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"trust model parameter {key}={value} is not in [0, 1]")
+        if self.beta < 0:
+            raise ValueError(f"trust model parameter beta={self.beta} must be ≥ 0")
+        self.history = [self.initial]
+
+    @property
+    def trust(self) -> float:
+        return self.history[-1]
+
+    def p_follow(self) -> float:
+        return 1.0 / (1.0 + math.exp(-self.beta * (self.trust - self.theta)))
+
+    def choose(self, shown: Shown, rng: random.Random) -> Choice:
+        return shown.recommendation if rng.random() < self.p_follow() else other(shown.recommendation)
+
+    def observe(self, shown: Shown, outcome: Outcome) -> None:
+        t = self.trust
+        if outcome.robot_correct:
+            t = t + self.up * (1.0 - t)
+        else:
+            soft_ack = 1.0 - self.ack * (1.0 if outcome.acknowledged else 0.0)
+            soft_exp = 1.0 - self.explain * (1.0 if shown.explained else 0.0)
+            t = t - self.down * t * soft_ack * soft_exp
+        self.history.append(min(1.0, max(0.0, t)))
+
+
+def make_model(name: str, p: float = 0.5) -> HumanModel:
+    """A fresh model by its CLI name (``follow``, ``never``, ``random``, ``trust``)."""
+    if name == "follow":
+        return AlwaysFollow()
+    if name == "never":
+        return NeverFollow()
+    if name == "random":
+        return FollowWithProbability(p=p)
+    if name == "trust":
+        return TrustDynamic()
+    raise ValueError(f"unknown human model {name!r}; choose one of {', '.join(MODEL_NAMES)}")
