@@ -146,7 +146,7 @@ class Bot:
                 raise BotError(f"{label}: gave up after {self.retry_for:g} s ({reason})")
             wait = delay
             if resp is not None and resp.headers.get("Retry-After", "").isdigit():
-                wait = min(float(resp.headers["Retry-After"]), 5.0)
+                wait = max(0.05, min(float(resp.headers["Retry-After"]), 5.0))
             self.record.retries += 1
             await asyncio.sleep(wait)
             delay = min(delay * 2, 2.0)

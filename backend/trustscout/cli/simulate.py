@@ -1,0 +1,132 @@
+"""``trustscout simulate``: bot participants through the real participant API.
+
+Against ``--url``, or against a server this command starts on the database in
+``DATABASE_URL`` (the sessions stay there, flagged simulated, and exports leave them out by
+default).  A progress bar goes to stderr; the summary per condition to stdout (``--json``:
+the summary as JSON with ``completed`` and ``failed``).  Exit status 1 when a session failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any
+
+import httpx
+from tqdm import tqdm
+
+from trustscout.cli.common import CommandError, emit_json
+from trustscout.sim.answers import AnswerKey
+from trustscout.sim.bot import SessionRecord
+from trustscout.sim.driver import RunSpec, run
+from trustscout.sim.humans import MODEL_NAMES
+from trustscout.sim.server import LocalServer, ServerError
+from trustscout.sim.summary import render, summarise
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="Run simulated participants through the participant API and summarise per condition.",
+        description="Outcomes follow from the human model's parameters: a check of the design "
+        "and the pipeline, not an estimate of real effects.",
+    )
+    p.add_argument("--study", required=True, help="Study slug (must be loaded and active).")
+    p.add_argument("--participants", type=int, required=True, help="How many bots in total.")
+    p.add_argument("--concurrency", type=int, default=10, help="Bots in a session at once.")
+    p.add_argument("--url", help="A running server (default: start one on DATABASE_URL).")
+    p.add_argument("--human-model", choices=MODEL_NAMES, default="follow")
+    p.add_argument("--p-follow", type=float, default=0.5, help="Follow probability of --human-model random.")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", help="The study YAML, so bots answer attention checks and the quiz as keyed.")
+    p.add_argument("--retry-for", type=float, default=60.0, help="Seconds a bot keeps retrying a failed request.")
+    p.add_argument("--json", action="store_true", help="Print the summary as JSON on stdout.")
+    p.set_defaults(func=simulate)
+
+
+def _key(args: argparse.Namespace, database_url: str | None) -> AnswerKey | None:
+    if args.config:
+        from trustscout.study.config import load_file
+
+        return AnswerKey.from_config(load_file(args.config))
+    if database_url:
+        from trustscout.sim.lookup import stored_config
+
+        cfg = stored_config(database_url, args.study)
+        return AnswerKey.from_config(cfg) if cfg is not None else None
+    return None
+
+
+def _conditions(database_url: str | None, records: list[SessionRecord]) -> dict[str, str]:
+    if not database_url or all(r.condition for r in records):
+        return {}
+    from trustscout.sim.lookup import conditions_by_label
+
+    return conditions_by_label(database_url, [r.label for r in records])
+
+
+def _check_study(url: str, slug: str) -> None:
+    try:
+        resp = httpx.get(f"{url}/api/v1/studies/{slug}", timeout=10.0)
+    except httpx.TransportError as exc:
+        raise CommandError(f"cannot reach {url}: {exc}") from None
+    if resp.status_code == 404:
+        raise CommandError(
+            f"no active study {slug!r} at {url}; load it with `trustscout study load FILE --activate`"
+        )
+    if resp.status_code != 200:
+        raise CommandError(f"{url}/api/v1/studies/{slug} answered HTTP {resp.status_code}")
+    if not resp.json().get("accepting", True):
+        raise CommandError(f"study {slug!r} is not accepting participants")
+
+
+def simulate(args: argparse.Namespace) -> int:
+    if args.participants < 1 or args.concurrency < 1:
+        raise CommandError("--participants and --concurrency must be at least 1")
+    if not 0.0 <= args.p_follow <= 1.0:
+        raise CommandError("--p-follow must be between 0 and 1")
+    database_url = os.environ.get("DATABASE_URL")
+    server: LocalServer | None = None
+    if args.url:
+        url = args.url.rstrip("/")
+    else:
+        if not database_url:
+            from trustscout.settings import default_database_url
+
+            database_url = default_database_url()
+        server = LocalServer(database_url)
+        try:
+            server.start()
+        except ServerError as exc:
+            raise CommandError(f"could not start a server on {database_url}: {exc}") from None
+        url = server.url
+    try:
+        _check_study(url, args.study)
+        key = _key(args, database_url)
+        spec = RunSpec(
+            url=url,
+            study=args.study,
+            participants=args.participants,
+            concurrency=args.concurrency,
+            human_model=args.human_model,
+            seed=args.seed,
+            p_follow=args.p_follow,
+            retry_for=args.retry_for,
+        )
+        with tqdm(total=args.participants, unit="participant", file=sys.stderr, desc="simulating") as bar:
+            records = run(spec, key=key, on_done=lambda _r: bar.update(1))
+        summary = summarise(records, _conditions(database_url, records))
+    finally:
+        if server is not None:
+            server.stop()
+    summary = {"study": args.study, "human_model": args.human_model, "seed": args.seed, **summary}
+    if args.json:
+        emit_json(summary)
+    else:
+        print(render(summary))
+    if summary["failed"]:
+        print(f"error: {summary['failed']} of {args.participants} sessions failed", file=sys.stderr)
+        return 1
+    return 0
+

@@ -1,0 +1,221 @@
+"""Load over loopback against a real server (``make bench-load`` → ``python -m bench.load``).
+
+For each database (SQLite file, PostgreSQL on 127.0.0.1:5432), on a fresh database with the
+demo study (its target N lifted so nobody is turned away):
+
+(a) a realistic wave — N participants (default 1,000) arriving evenly over a minute, each
+    thinking 2–6 s before every step — latency p50/p95/p99 per endpoint and the error count;
+(b) saturation — bots with no think time at rising concurrency; requests/s and latency at
+    each level, and the highest sustained rate.
+
+The bots run in this process (asyncio, one ``httpx.AsyncClient``), the server in another
+(``trustscout serve``), both on the same machine: the figures include the load generator's
+share of the two cores.  Results go to stdout as Markdown and to ``var/bench/load.json``.
+
+``--quick`` shrinks everything for a smoke run; ``--db sqlite|postgres`` picks one database.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+from collections import defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from bench.timing import machine
+from trustscout.sim.answers import AnswerKey
+from trustscout.sim.bot import SessionRecord
+from trustscout.sim.driver import RunSpec, run_bots, think_between
+from trustscout.sim.server import LocalServer
+from trustscout.study.config import load_file
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "experiment_configs" / "demo.yaml"
+PG_ADMIN = "postgresql://postgres@127.0.0.1:5432/postgres"
+DECISION = "POST /steps encounter"
+
+
+def pct(xs: list[float], q: float) -> float:
+    """Nearest-rank percentile (q in [0, 100])."""
+    s = sorted(xs)
+    return s[max(0, min(len(s) - 1, int(round(q / 100 * len(s) + 0.5)) - 1))]
+
+
+def _cli(*args: str, env: dict[str, str]) -> None:
+    subprocess.run([sys.executable, "-m", "trustscout.cli", *args], env=env, check=True,
+                   stdout=subprocess.DEVNULL)
+
+
+def load_config(tmp: Path, slug: str) -> Path:
+    """The demo study under another slug, with a target N no wave reaches."""
+    data = yaml.safe_load(DEMO.read_text())
+    data["slug"] = slug
+    data.setdefault("assignment", {})["target_n"] = 1_000_000
+    path = tmp / f"{slug}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    return path
+
+
+@contextmanager
+def database(kind: str, tmp: Path) -> Iterator[str]:
+    if kind == "sqlite":
+        yield f"sqlite:///{tmp / 'load.db'}"
+        return
+    import psycopg
+
+    name = f"trustscout_load_{uuid.uuid4().hex[:8]}"
+    with psycopg.connect(PG_ADMIN, autocommit=True) as c:
+        c.execute(f'CREATE DATABASE "{name}"')
+    try:
+        yield f"postgresql+psycopg://postgres@127.0.0.1:5432/{name}"
+    finally:
+        with psycopg.connect(PG_ADMIN, autocommit=True) as c:
+            c.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def latency_table(records: list[SessionRecord], wall: float) -> dict[str, Any]:
+    by: dict[str, list[float]] = defaultdict(list)
+    errors: dict[str, int] = defaultdict(int)
+    for r in records:
+        for q in r.requests:
+            by[q.endpoint].append(q.seconds * 1000)
+            if q.status == 0 or q.status >= 500:
+                errors[q.endpoint] += 1
+    rows = {
+        ep: {"n": len(xs), "p50": pct(xs, 50), "p95": pct(xs, 95), "p99": pct(xs, 99),
+             "errors": errors.get(ep, 0)}
+        for ep, xs in sorted(by.items())
+    }
+    total = sum(len(xs) for xs in by.values())
+    return {
+        "requests": total,
+        "seconds": wall,
+        "rps": total / wall if wall else 0.0,
+        "endpoints": rows,
+        "completed": sum(r.completed for r in records),
+        "failed": [r.error or r.final for r in records if not r.completed][:10],
+        "errors": sum(errors.values()),
+    }
+
+
+def wave(url: str, slug: str, key: AnswerKey, n: int, over: float, think: tuple[float, float]) -> dict[str, Any]:
+    rng = random.Random(0)
+    arrivals = sorted(rng.uniform(0, over) for _ in range(n))
+    spec = RunSpec(url=url, study=slug, participants=n, concurrency=n, seed=1, retry_for=0.0)
+    t0 = time.perf_counter()
+    records = asyncio.run(run_bots(spec, key=key, arrivals=arrivals,
+                                   think=lambda r: think_between(think[0], think[1], r)))
+    out = latency_table(records, time.perf_counter() - t0)
+    out.update(participants=n, arrival_seconds=over, think_seconds=list(think))
+    return out
+
+
+def saturation(url: str, slug: str, key: AnswerKey, levels: list[int], per_level: int) -> dict[str, Any]:
+    steps = []
+    for c in levels:
+        spec = RunSpec(url=url, study=slug, participants=max(per_level, c), concurrency=c, seed=c, retry_for=0.0)
+        t0 = time.perf_counter()
+        records = asyncio.run(run_bots(spec, key=key))
+        table = latency_table(records, time.perf_counter() - t0)
+        allq = [q.seconds * 1000 for r in records for q in r.requests]
+        steps.append({"concurrency": c, "rps": table["rps"], "p50": pct(allq, 50), "p99": pct(allq, 99),
+                      "decision_p99": table["endpoints"].get(DECISION, {}).get("p99"),
+                      "errors": table["errors"], "completed": table["completed"],
+                      "participants": spec.participants})
+        print(f"  concurrency {c:>3}: {table['rps']:.0f} req/s, p50 {steps[-1]['p50']:.1f} ms, "
+              f"p99 {steps[-1]['p99']:.1f} ms, errors {table['errors']}", file=sys.stderr)
+    clean = [s for s in steps if s["errors"] == 0] or steps
+    best = max(clean, key=lambda s: s["rps"])
+    return {"levels": steps, "best": best}
+
+
+def run_one(kind: str, args: argparse.Namespace) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as d, database(kind, Path(d)) as url:
+        tmp = Path(d)
+        slug = "loadtest"
+        env = {**os.environ, "DATABASE_URL": url}
+        cfg_path = load_config(tmp, slug)
+        _cli("db", "upgrade", env=env)
+        _cli("study", "load", str(cfg_path), "--activate", env=env)
+        key = AnswerKey.from_config(load_file(cfg_path))
+        result: dict[str, Any] = {"database": kind}
+        with LocalServer(url, workers=args.workers, log=tmp / "server.log") as srv:
+            if not args.no_wave:
+                print(f"[{kind}] wave: {args.participants} participants over {args.over:g} s", file=sys.stderr)
+                result["wave"] = wave(srv.url, slug, key, args.participants, args.over, (args.think_min, args.think_max))
+            if not args.no_saturation:
+                print(f"[{kind}] saturation", file=sys.stderr)
+                result["saturation"] = saturation(srv.url, slug, key, args.levels, args.per_level)
+        return result
+
+
+def markdown(results: list[dict[str, Any]], workers: int) -> str:
+    lines = [f"machine: {machine()}; server: `trustscout serve --workers {workers}`; bots in a second process on the same machine", ""]
+    for res in results:
+        w = res.get("wave")
+        if w:
+            lines += [f"**{res['database']}: wave** — {w['participants']} participants arriving over "
+                      f"{w['arrival_seconds']:g} s, thinking {w['think_seconds'][0]:g}–{w['think_seconds'][1]:g} s; "
+                      f"{w['requests']} requests in {w['seconds']:.0f} s, completed {w['completed']}, "
+                      f"errors {w['errors']}", "",
+                      "| endpoint | n | p50 ms | p95 ms | p99 ms | errors |", "| --- | --- | --- | --- | --- | --- |"]
+            for ep, r in w["endpoints"].items():
+                lines.append(f"| `{ep}` | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | {r['p99']:.1f} | {r['errors']} |")
+            lines.append("")
+        s = res.get("saturation")
+        if s:
+            lines += [f"**{res['database']}: saturation** (no think time)", "",
+                      "| concurrency | req/s | p50 ms | p99 ms | decision p99 ms | errors |",
+                      "| --- | --- | --- | --- | --- | --- |"]
+            for lv in s["levels"]:
+                dp = "—" if lv["decision_p99"] is None else f"{lv['decision_p99']:.1f}"
+                lines.append(f"| {lv['concurrency']} | {lv['rps']:.0f} | {lv['p50']:.1f} | {lv['p99']:.1f} | {dp} | {lv['errors']} |")
+            b = s["best"]
+            lines += ["", f"highest sustained: **{b['rps']:.0f} req/s** at concurrency {b['concurrency']} "
+                      f"(p50 {b['p50']:.1f} ms, p99 {b['p99']:.1f} ms)", ""]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m bench.load")
+    p.add_argument("--db", choices=["sqlite", "postgres", "both"], default="both")
+    p.add_argument("--participants", type=int, default=1000)
+    p.add_argument("--over", type=float, default=60.0)
+    p.add_argument("--think-min", type=float, default=2.0)
+    p.add_argument("--think-max", type=float, default=6.0)
+    p.add_argument("--levels", type=lambda s: [int(x) for x in s.split(",")], default=[1, 2, 4, 8, 16, 32, 64])
+    p.add_argument("--per-level", type=int, default=40, help="Participants per saturation level.")
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--no-wave", action="store_true")
+    p.add_argument("--no-saturation", action="store_true")
+    p.add_argument("--quick", action="store_true", help="A small smoke run.")
+    args = p.parse_args(argv)
+    if args.quick:
+        args.participants, args.over, args.think_min, args.think_max = 20, 5.0, 0.05, 0.2
+        args.levels, args.per_level = [1, 4], 4
+    kinds = ["sqlite", "postgres"] if args.db == "both" else [args.db]
+    results = [run_one(k, args) for k in kinds]
+    out = ROOT / "var" / "bench"
+    out.mkdir(parents=True, exist_ok=True)
+    suffix = "" if args.db == "both" else f"-{args.db}"
+    (out / f"load{suffix}.json").write_text(json.dumps({"machine": machine(), "results": results}, indent=2))
+    print(markdown(results, args.workers))
+    bad = [r for r in results if r.get("wave", {}).get("errors") or r.get("wave", {}).get("failed")]
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
