@@ -14,7 +14,15 @@ from pydantic import Field
 
 from trustscout.domain.explanation.templates import POMDP_TEMPLATES
 from trustscout.study.config.base import Frozen, Probability, Slug
-from trustscout.study.config.design import DesignCfg
+from trustscout.study.config.design import DesignCfg, enumerate_cells
+from trustscout.study.config.eligibility import EligibilityCfg
+from trustscout.study.config.flow import FlowCfg
+from trustscout.study.config.recruitment import (
+    AssignmentCfg,
+    BonusCfg,
+    ExclusionCfg,
+    RecruitmentCfg,
+)
 from trustscout.study.config.robot import (
     AbilityCfg,
     ExplanationSetCfg,
@@ -23,6 +31,8 @@ from trustscout.study.config.robot import (
     TableOverride,
     ThreatCfg,
 )
+from trustscout.study.config.surveys import PlacementsCfg, QuizCfg, SurveyCfg
+from trustscout.study.config.texts import TextsCfg
 from trustscout.study.config.world import MissionCfg, RouteCfg, TownCfg
 
 Loc = tuple[str | int, ...]
@@ -58,8 +68,30 @@ class StudyConfig(Frozen):
     )
     town: TownCfg | None = None
     practice: MissionCfg | None = None
+    practice_levels: dict[str, str] = Field(
+        default_factory=dict,
+        description="Factor levels of the practice robot, the same in every condition "
+        "(factors not given take their defaults: first ability and explanation set, no "
+        "acknowledgement, robot embodiment, no learning).",
+    )
     missions: list[MissionCfg] = Field(min_length=1)
     design: DesignCfg = Field(default_factory=DesignCfg)
+    texts: TextsCfg = Field(default_factory=TextsCfg)
+    eligibility: EligibilityCfg = Field(default_factory=EligibilityCfg)
+    surveys: list[SurveyCfg] = Field(default_factory=list)
+    placements: PlacementsCfg = Field(default_factory=PlacementsCfg)
+    quiz: QuizCfg | None = None
+    flow: FlowCfg = Field(default_factory=FlowCfg)
+    assignment: AssignmentCfg = Field(default_factory=AssignmentCfg)
+    recruitment: RecruitmentCfg = Field(default_factory=RecruitmentCfg)
+    bonus: BonusCfg | None = None
+    exclusions: list[ExclusionCfg] = Field(default_factory=list)
+
+    def survey(self, survey_id: str) -> SurveyCfg:
+        for s in self.surveys:
+            if s.id == survey_id:
+                return s
+        raise KeyError(survey_id)
 
     def template_ids(self) -> set[str]:
         return set(POMDP_TEMPLATES) | set(self.templates)
@@ -87,13 +119,17 @@ def references(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
     for aid, ability in cfg.abilities.items():
         for part in ("true_model", "believed_model"):
             yield from _override(("abilities", aid, part), getattr(ability, part), cfg, threats)
-        for m_i, mission in enumerate(cfg.all_missions()):
-            if mission.buildings and any(b.readings for b in mission.buildings):
-                if not any(ability.suite in b.readings for b in mission.buildings) and ability.suite != "working":
-                    yield ("abilities", aid, "suite"), (
-                        f"no building of mission {mission.id!r} has scripted readings for suite "
-                        f"{ability.suite!r}"
-                    )
+        for mission in cfg.all_missions():
+            if (
+                mission.buildings
+                and any(b.readings for b in mission.buildings)
+                and not any(ability.suite in b.readings for b in mission.buildings)
+                and ability.suite != "working"
+            ):
+                yield ("abilities", aid, "suite"), (
+                    f"no building of mission {mission.id!r} has scripted readings for suite "
+                    f"{ability.suite!r}"
+                )
     known_templates = cfg.template_ids()
     for eid, es in cfg.explanation_sets.items():
         for part in ("shows", "on_demand"):
@@ -104,6 +140,7 @@ def references(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
                     )
     yield from _missions(cfg, threats)
     yield from _design(cfg)
+    yield from study_references(cfg)
 
 
 def _table_rows(loc: Loc, table: dict[str, dict[str, float]], threats: list[str], full: bool) -> Iterator[tuple[Loc, str]]:
@@ -142,7 +179,7 @@ def _missions(cfg: StudyConfig, threats: list[str]) -> Iterator[tuple[Loc, str]]
                 yield (*key, "generate"), "generated buildings take their names from 'town'; add a town"
             elif gen.buildings > places:
                 yield (*key, "generate", "buildings"), f"the town has only {places} places"
-            for t, n in (gen.threat_counts or {}).items():
+            for t in gen.threat_counts or {}:
                 if t not in threats:
                     yield (*key, "generate", "threat_counts", t), f"unknown threat {t!r}"
             if gen.threat_counts and sum(gen.threat_counts.values()) > gen.buildings:
@@ -177,3 +214,50 @@ def _design(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
                         yield ("design", part, factor, i), (
                             f"{factor} level {level!r} is not defined; defined: {', '.join(allowed[factor])}"
                         )
+
+
+def study_references(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
+    """Surveys, placements, probes, texts and assignment naming things that exist."""
+    survey_ids = [s.id for s in cfg.surveys]
+    if len(set(survey_ids)) != len(survey_ids):
+        yield ("surveys",), "survey ids must be distinct"
+    for part in ("pre", "post_mission", "after_practice", "post"):
+        for i, sid in enumerate(getattr(cfg.placements, part)):
+            if sid not in survey_ids:
+                yield ("placements", part, i), f"unknown survey {sid!r}; surveys: {', '.join(survey_ids) or '(none)'}"
+    if cfg.flow.probes and cfg.flow.probes.survey not in survey_ids:
+        yield ("flow", "probes", "survey"), f"unknown survey {cfg.flow.probes.survey!r}"
+    for s_i, survey in enumerate(cfg.surveys):
+        for i_i, item in enumerate(survey.items):
+            if item.type == "sensor_estimate" and item.sensor not in cfg.sensors:
+                yield ("surveys", s_i, "items", i_i, "sensor"), f"unknown sensor {item.sensor!r}"
+    factors = {**cfg.design.between, **cfg.design.within}
+    cell_ids = [c.id for c in enumerate_cells(cfg.design)]
+    for v_i, variant in enumerate(cfg.texts.variants):
+        for key, value in variant.when.items():
+            loc: Loc = ("texts", "variants", v_i, "when", key)
+            if key == "condition":
+                if value not in cell_ids:
+                    yield loc, f"unknown condition {value!r}"
+            elif key not in factors:
+                yield loc, f"unknown factor {key!r}; factors: {', '.join(factors) or '(none)'}"
+            elif key in cfg.design.between and value not in factors[key]:
+                yield loc, f"{key} has no level {value!r}; levels: {', '.join(factors[key])}"
+    for key, value in cfg.practice_levels.items():
+        if key not in ROLE_FACTORS:
+            yield ("practice_levels", key), f"practice levels set robot factors: {', '.join(ROLE_FACTORS)}"
+        elif key in ("ability", "explanation"):
+            defined = cfg.abilities if key == "ability" else cfg.explanation_sets
+            if value not in defined:
+                yield ("practice_levels", key), f"{key} {value!r} is not defined"
+    known = cfg.template_ids()
+    for tid in cfg.texts.questions:
+        if tid not in known:
+            yield ("texts", "questions", tid), f"unknown template id {tid!r}"
+    if cfg.assignment.strategy == "fixed" and cfg.assignment.condition not in cell_ids:
+        yield ("assignment", "condition"), f"unknown condition {cfg.assignment.condition!r}"
+    ex_ids = [e.id for e in cfg.exclusions]
+    if len(set(ex_ids)) != len(ex_ids):
+        yield ("exclusions",), "exclusion ids must be distinct"
+    if cfg.bonus is not None and not cfg.bonus.text.strip():
+        yield ("bonus", "text"), "state the bonus rule to participants"

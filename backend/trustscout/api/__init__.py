@@ -1,0 +1,1 @@
+"""HTTP routers (thin: they call services) and their request/response schemas."""

@@ -1,0 +1,78 @@
+"""The participant JSON API under ``/api/v1`` (contract: docs/participant-api.md)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
+
+from trustscout.api.deps import DbDep, TokenDep
+from trustscout.api.schemas import (
+    ArriveIn,
+    ArriveOut,
+    ConflictProblem,
+    CurrentOut,
+    EventsIn,
+    Problem,
+    QuestionIn,
+    QuestionOut,
+    StudyInfo,
+    SubmitIn,
+    SubmitOut,
+    WithdrawOut,
+)
+from trustscout.services import participant as flow
+from trustscout.services import studies
+
+router = APIRouter(prefix="/api/v1", tags=["participant"])
+ERRORS: dict[int | str, dict[str, Any]] = {
+    404: {"model": Problem, "description": "Unknown session or study."},
+    409: {"model": ConflictProblem, "description": "Stale, out-of-order or conflicting step."},
+    503: {"model": Problem, "description": "Database unavailable; see Retry-After."},
+}
+
+
+@router.get("/health", responses={503: ERRORS[503]})
+async def health(db: DbDep) -> dict[str, str]:
+    await run_in_threadpool(db.ping)
+    return {"status": "ok"}
+
+
+@router.get("/studies/{slug}", response_model=StudyInfo, responses=ERRORS)
+async def study_info(slug: str, db: DbDep) -> dict[str, Any]:
+    return await run_in_threadpool(studies.public_info, db, slug)
+
+
+@router.post("/sessions", response_model=ArriveOut, responses=ERRORS)
+async def arrive(body: ArriveIn, db: DbDep) -> dict[str, Any]:
+    screen = body.screen.model_dump() if body.screen else None
+    params = {k: str(v) for k, v in body.params.items()}
+    return await run_in_threadpool(flow.arrive, db, body.study, params, screen, body.test, body.simulated)
+
+
+@router.get("/session", response_model=CurrentOut, responses=ERRORS)
+async def current(db: DbDep, token: TokenDep) -> dict[str, Any]:
+    return await run_in_threadpool(flow.current, db, token)
+
+
+@router.post("/session/steps", response_model=SubmitOut, responses=ERRORS)
+async def submit(body: SubmitIn, db: DbDep, token: TokenDep) -> dict[str, Any]:
+    return await run_in_threadpool(flow.submit, db, token, body.seq, body.kind, body.payload)
+
+
+@router.post("/session/questions", response_model=QuestionOut, responses=ERRORS)
+async def ask(body: QuestionIn, db: DbDep, token: TokenDep) -> dict[str, Any]:
+    return await run_in_threadpool(flow.ask, db, token, body.seq, body.question, body.client_time)
+
+
+@router.post("/session/events", status_code=204, responses=ERRORS)
+async def events(body: EventsIn, db: DbDep, token: TokenDep) -> Response:
+    items = [e.model_dump() for e in body.events]
+    await run_in_threadpool(flow.events, db, token, items)
+    return Response(status_code=204)
+
+
+@router.post("/session/withdraw", response_model=WithdrawOut, responses=ERRORS)
+async def withdraw(db: DbDep, token: TokenDep) -> dict[str, Any]:
+    return await run_in_threadpool(flow.withdraw, db, token)

@@ -1,0 +1,106 @@
+"""The web application: ``create_app(settings)`` builds everything; nothing happens at import.
+
+The database engine is created when the app starts (lifespan) and disposed when it stops.
+Optional routers (participant pages, console, researcher API) are included when their
+modules exist.  Errors: service errors become 404/409/422 with a message; an unreachable
+database becomes 503 with ``Retry-After``; bad input is never a 500.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from fastapi.staticfiles import StaticFiles
+from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, OperationalError
+from sqlalchemy.exc import TimeoutError as PoolTimeout
+
+from trustscout.services.errors import Conflict, Invalid, NotFound
+from trustscout.settings import Settings, get_settings
+from trustscout.store.database import Database
+
+log = logging.getLogger("trustscout")
+OPTIONAL_ROUTERS = ("trustscout.web.participant", "trustscout.web.console", "trustscout.api.researcher")
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        app.state.db = Database(settings.database_url)
+        try:
+            yield
+        finally:
+            app.state.db.dispose()
+
+    app = FastAPI(title="TrustScout", version="1", lifespan=lifespan,
+                  description="Human-robot trust experiments. Participant API: docs/participant-api.md")
+    app.state.settings = settings
+    from trustscout.api.participant import router as participant_api
+
+    app.include_router(participant_api)
+    for name in OPTIONAL_ROUTERS:
+        router = _optional(name)
+        if router is not None:
+            app.include_router(router)
+    if settings.static_dir.is_dir():
+        app.mount("/static", StaticFiles(directory=settings.static_dir), name="static")
+    _handlers(app, settings)
+    return app
+
+
+def _optional(module: str) -> Any:
+    try:
+        return importlib.import_module(module).router
+    except ModuleNotFoundError as exc:
+        if exc.name != module:
+            raise
+        return None
+
+
+def _handlers(app: FastAPI, settings: Settings) -> None:
+    @app.exception_handler(NotFound)
+    async def _not_found(request: Request, exc: NotFound) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=404)
+
+    @app.exception_handler(Conflict)
+    async def _conflict(request: Request, exc: Conflict) -> JSONResponse:
+        return JSONResponse({"detail": exc.detail, "expected_seq": exc.expected_seq}, status_code=409)
+
+    @app.exception_handler(Invalid)
+    async def _invalid(request: Request, exc: Invalid) -> JSONResponse:
+        detail = [{"loc": list(loc), "msg": msg, "type": "value_error"} for loc, msg in exc.problems]
+        return JSONResponse({"detail": detail}, status_code=422)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
+        detail = [{"loc": list(e.get("loc", ())), "msg": str(e.get("msg", "invalid")),
+                   "type": str(e.get("type", "value_error"))} for e in exc.errors()]
+        return JSONResponse({"detail": detail}, status_code=422)
+
+    async def _unavailable(request: Request, exc: Exception) -> JSONResponse:
+        log.warning("database unavailable: %s", exc.__class__.__name__)
+        return JSONResponse({"detail": "the database is unavailable; retry shortly"}, status_code=503,
+                            headers={"Retry-After": str(settings.retry_after_seconds)})
+
+    for exc_type in (OperationalError, DisconnectionError, PoolTimeout):
+        app.add_exception_handler(exc_type, _unavailable)
+
+    @app.exception_handler(DBAPIError)
+    async def _dbapi(request: Request, exc: DBAPIError) -> JSONResponse:
+        if exc.connection_invalidated or isinstance(exc, OperationalError | InterfaceError):
+            return await _unavailable(request, exc)
+        log.error("database error", exc_info=exc)
+        return JSONResponse({"detail": "internal database error"}, status_code=500)
+
+
+def app_from_env() -> FastAPI:
+    """Factory for ``uvicorn --factory`` (several workers)."""
+    return create_app(Settings())

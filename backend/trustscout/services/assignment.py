@@ -1,0 +1,111 @@
+"""Arrival: find or create the participant, and assign a condition under a lock.
+
+Correct under truly concurrent arrivals: on SQLite the whole arrival runs in one
+``BEGIN IMMEDIATE`` transaction (one writer at a time); on PostgreSQL it takes a
+transaction-scoped advisory lock per study before counting, so two arrivals never read
+the same counts, and the unique ``(study, platform, external_id)`` index makes a second
+identity for one person impossible.
+"""
+
+from __future__ import annotations
+
+import secrets
+from datetime import timedelta
+from typing import Any
+
+from sqlalchemy.orm import Session as Db
+
+from trustscout.services.configs import config_for
+from trustscout.services.errors import Invalid, NotFound
+from trustscout.store import repo
+from trustscout.store.base import utcnow
+from trustscout.store.models import Assignment, Identity, Participant, Session
+from trustscout.study.assignment import choose_cell
+from trustscout.study.conditions import cells
+from trustscout.study.config.recruitment import PLATFORM_PARAMS
+from trustscout.study.config.schema import StudyConfig
+
+CODE_ALPHABET = "ABCDEFGHJKMNPQRSTUVWXYZ23456789"
+
+
+def external_identity(cfg: StudyConfig, params: dict[str, Any], relaxed: bool) -> tuple[str, str, dict[str, str]] | None:
+    """``(platform, external id, kept params)`` from the link's parameters, or None (anonymous).
+
+    A study recruiting on one platform requires that platform's id (test and simulated
+    sessions excepted); ``any`` takes the first of Prolific, MTurk, label that is present.
+    """
+    wanted = cfg.recruitment.platform
+    order = ["prolific", "mturk", "label"] if wanted == "any" or relaxed else [wanted]
+    for platform in order:
+        names = PLATFORM_PARAMS[platform]
+        value = params.get(names[0])
+        if isinstance(value, str) and value.strip():
+            kept = {n: str(params[n])[:200] for n in names if isinstance(params.get(n), str | int)}
+            return platform, value.strip()[:200], kept
+    if wanted not in ("any", "label") and not relaxed:
+        raise Invalid([(("body", "params", PLATFORM_PARAMS[wanted][0]), "the recruitment link must carry this parameter")])
+    return None
+
+
+def participant_code(db: Db) -> str:
+    while True:
+        code = "P" + "".join(secrets.choice(CODE_ALPHABET) for _ in range(9))
+        if db.query(Participant.id).filter(Participant.code == code).first() is None:
+            return code
+
+
+def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], test: bool,
+           simulated: bool, condition: str | None) -> tuple[Session, bool]:
+    study = repo.study_by_slug(db, slug)
+    if study is None or study.status != "active" or study.active_version_id is None:
+        raise NotFound(f"no active study {slug!r}")
+    repo.lock_study(db, study.id)
+    version = repo.version(db, study.active_version_id)
+    cfg, _plan = config_for(version.content_hash, version.config_json)
+    now = utcnow()
+    ident = external_identity(cfg, params, relaxed=test or simulated)
+    if ident is not None:
+        found = repo.identity(db, study.id, ident[0], ident[1])
+        if found is not None:
+            sess = repo.latest_session(db, found.participant_id, for_update=True)
+            if sess is not None:
+                return sess, False
+    repo.expire_idle(db, study.id, now - timedelta(minutes=cfg.flow.idle_timeout_minutes), now)
+    participant = Participant(study_id=study.id, code=participant_code(db), created_at=now)
+    db.add(participant)
+    db.flush()
+    if ident is not None:
+        db.add(Identity(participant_id=participant.id, study_id=study.id, platform=ident[0],
+                        external_id=ident[1], params=ident[2], created_at=now))
+    sess = Session(
+        participant_id=participant.id, study_id=study.id, study_version_id=version.id,
+        status="in_progress", phase="eligibility", position={}, seq=1, current_step={},
+        world_seed=cfg.world_seed, robot_seed=secrets.randbits(32), simulated=simulated, test=test,
+        screen=_screen(screen), flags={}, started_at=now, last_activity_at=now,
+    )
+    db.add(sess)
+    db.flush()
+    target = cfg.assignment.target_n
+    if target is not None and not (test or simulated) and repo.counted_total(db, study.id) >= target:
+        sess.status = "screened_out"
+        sess.flags = {"reason": "full"}
+        return sess, True
+    conds = repo.conditions(db, version.id)
+    ids = [c.id for c in cells(cfg)]
+    strategy = cfg.assignment.strategy
+    fixed = cfg.assignment.condition
+    if condition is not None and test:
+        if condition not in conds:
+            raise Invalid([(("body", "condition"), f"unknown condition {condition!r}")])
+        strategy, fixed = "fixed", condition
+    counts = repo.cell_counts(db, study.id, simulated, test)
+    u = secrets.randbelow(2**53) / 2**53
+    choice = choose_cell(strategy, ids, counts, u, fixed)
+    sess.condition_id = conds[choice.cell_id].id
+    db.add(Assignment(session_id=sess.id, strategy=strategy, cell_id=choice.cell_id,
+                      inputs={**choice.inputs, "simulated": simulated, "test": test}, created_at=now))
+    return sess, True
+
+
+def _screen(screen: dict[str, Any]) -> dict[str, Any]:
+    return {k: screen[k] for k in ("width", "height") if isinstance(screen.get(k), int | float)}

@@ -1,0 +1,186 @@
+"""The participant flow as services: arrive, current step, submit, ask, events, withdraw.
+
+Submissions are idempotent by ``(session, seq)``: the step log stores each accepted
+payload's hash and the response sent, so a repeat gets the same bytes and a different
+payload with a used seq is a conflict.  Every write happens in one transaction that
+holds the session's lock (``FOR UPDATE`` on PostgreSQL, ``BEGIN IMMEDIATE`` on SQLite).
+"""
+
+from __future__ import annotations
+
+import json
+import secrets
+from typing import Any
+
+from trustscout.domain.canonical import canonical_json, digest
+from trustscout.services import assignment
+from trustscout.services.context import Ctx, by_token, load, token_hash
+from trustscout.services.errors import Conflict, Invalid
+from trustscout.services.handlers import HANDLERS
+from trustscout.services.stepper import enter, render
+from trustscout.store import repo
+from trustscout.store.database import Database
+from trustscout.store.models import Event, Question, SessionToken, Step
+from trustscout.study.flow import TERMINAL, IllegalStep, Phase, Position, fire, start
+
+STATUS_OF = {Phase.COMPLETION: "completed", Phase.DECLINED: "declined",
+             Phase.SCREENED_OUT: "screened_out", Phase.WITHDRAWN: "withdrawn",
+             Phase.EXPIRED: "expired"}
+EVENT_TYPES = ("focus", "blur", "visibility", "page")
+
+
+def new_token(ctx: Ctx) -> str:
+    token = secrets.token_urlsafe(32)
+    ctx.db.add(SessionToken(session_id=ctx.sess.id, token_hash=token_hash(token), created_at=ctx.now))
+    return token
+
+
+def envelope(ctx: Ctx) -> dict[str, Any]:
+    return {"step": ctx.sess.current_step, "ui": ctx.cfg.texts.ui_strings()}
+
+
+def move_to(ctx: Ctx, pos: Position, chosen: int | None = None) -> None:
+    """Enter ``pos``, render it and make it the current step (seq advances by one)."""
+    enter(ctx, pos, chosen)
+    ctx.sess.position = pos.to_json()
+    ctx.sess.phase = pos.phase.value
+    if pos.phase in TERMINAL:
+        ctx.sess.status = STATUS_OF[pos.phase]
+        ctx.sess.ended_at = ctx.now
+    ctx.sess.current_step = render(ctx, pos)
+
+
+def _expire_if_idle(ctx: Ctx) -> bool:
+    if ctx.idle_expired():
+        ctx.sess.seq += 1
+        move_to(ctx, fire(ctx.plan, ctx.pos, "expire"))
+        return True
+    return False
+
+
+def _refresh_terminal(ctx: Ctx) -> None:
+    """A session expired by the sweep has its status set but not yet its step."""
+    if ctx.sess.status == "expired" and ctx.sess.current_step.get("kind") != "expired":
+        ctx.sess.seq += 1
+        move_to(ctx, Position(Phase.EXPIRED))
+
+
+def arrive(db: Database, study: str, params: dict[str, Any], screen: dict[str, Any] | None,
+           test: bool = False, simulated: bool = False, condition: str | None = None) -> dict[str, Any]:
+    with db.write() as s:
+        sess, created = assignment.arrive(s, study, params, screen or {}, test, simulated, condition)
+        ctx = load(s, sess)
+        if created:
+            pos = start(ctx.plan) if sess.status == "in_progress" else Position(Phase.SCREENED_OUT)
+            move_to(ctx, pos)
+        else:
+            _expire_if_idle(ctx)
+            _refresh_terminal(ctx)
+            ctx.sess.last_activity_at = ctx.now
+        token = new_token(ctx)
+        return {"token": token, **envelope(ctx), "resumed": not created}
+
+
+def current(db: Database, token: str) -> dict[str, Any]:
+    with db.read() as s:
+        ctx = by_token(s, token)
+        if not ctx.idle_expired() and not (ctx.sess.status == "expired"
+                                           and ctx.sess.current_step.get("kind") != "expired"):
+            return envelope(ctx)
+    with db.write() as s:
+        ctx = by_token(s, token, for_update=True)
+        _expire_if_idle(ctx)
+        _refresh_terminal(ctx)
+        return envelope(ctx)
+
+
+def submit(db: Database, token: str, seq: int, kind: str, payload: dict[str, Any]) -> dict[str, Any]:
+    phash = digest({"kind": kind, "payload": payload})
+    with db.write() as s:
+        ctx = by_token(s, token, for_update=True)
+        sess = ctx.sess
+        if seq < sess.seq:
+            rec = repo.step_record(s, sess.id, seq)
+            if rec is not None and rec.payload_hash == phash:
+                return rec.response
+            raise Conflict(f"step {seq} was already answered differently" if rec is not None
+                           else f"step {seq} is stale; the current step is {sess.seq}", sess.seq)
+        if seq > sess.seq:
+            raise Conflict(f"step {seq} is ahead of the current step {sess.seq}", sess.seq)
+        if _expire_if_idle(ctx):
+            expired_at = sess.seq
+        else:
+            return _submit(ctx, seq, kind, payload, phash)
+    raise Conflict("the session expired after being idle too long", expired_at)
+
+
+def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str) -> dict[str, Any]:
+    s, sess = ctx.db, ctx.sess
+    pos = ctx.pos
+    if pos.terminal:
+        raise Conflict(f"the session has ended ({sess.status})", sess.seq)
+    expected_kind, handler = HANDLERS[pos.phase]
+    if kind != expected_kind:
+        raise Invalid([(("body", "kind"), f"the current step is {expected_kind!r}, not {kind!r}")])
+    event, result, chosen = handler(ctx, pos, payload)
+    try:
+        nxt = fire(ctx.plan, pos, event)
+    except IllegalStep as exc:  # a handler bug, never participant input
+        raise Conflict(str(exc), sess.seq) from exc
+    sess.seq += 1
+    sess.last_activity_at = ctx.now
+    move_to(ctx, nxt, chosen)
+    response = {"step": sess.current_step, "result": result}
+    s.add(Step(session_id=sess.id, seq=seq, kind=kind, payload_hash=phash,
+               payload=_stored_payload(payload), response=response, created_at=ctx.now))
+    return response
+
+
+def _stored_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    """Round-trip through canonical JSON so what is stored is exactly what was hashed."""
+    return dict(json.loads(canonical_json(payload)))
+
+
+def ask(db: Database, token: str, seq: int, question: str, client_time: float | None) -> dict[str, Any]:
+    with db.write() as s:
+        ctx = by_token(s, token, for_update=True)
+        sess = ctx.sess
+        pos = ctx.pos
+        if pos.phase != Phase.ENCOUNTER or seq != sess.seq:
+            raise Conflict("questions can be asked only at the current building's report", sess.seq)
+        enc = repo.encounter_at(s, sess.id, pos.mission, pos.building)
+        assert enc is not None
+        if question not in enc.on_demand:
+            allowed = ", ".join(enc.on_demand) or "none"
+            raise Invalid([(("body", "question"), f"not a question this condition allows ({allowed})")])
+        answer = enc.on_demand[question]
+        s.add(Question(session_id=sess.id, encounter_id=enc.id, template_id=question, answer=answer,
+                       client_time=client_time, asked_at=ctx.now))
+        sess.last_activity_at = ctx.now
+        return {"answer": answer}
+
+
+def events(db: Database, token: str, items: list[dict[str, Any]]) -> None:
+    with db.write() as s:
+        ctx = by_token(s, token, for_update=True)
+        for item in items:
+            s.add(Event(session_id=ctx.sess.id, type=item["type"], client_at=item.get("at"),
+                        step_seq=ctx.sess.seq, data=item.get("data") or {}, received_at=ctx.now))
+        if ctx.sess.status == "in_progress" and not ctx.idle_expired():
+            ctx.sess.last_activity_at = ctx.now
+
+
+def withdraw(db: Database, token: str) -> dict[str, Any]:
+    with db.write() as s:
+        ctx = by_token(s, token, for_update=True)
+        if ctx.sess.status == "withdrawn":
+            return {"step": ctx.sess.current_step}
+        _expire_if_idle(ctx)
+        if ctx.pos.terminal:
+            ended = (ctx.sess.status, ctx.sess.seq)
+        else:
+            ctx.sess.seq += 1
+            ctx.sess.flags = {**ctx.sess.flags, "withdrawn_at_phase": ctx.pos.phase.value}
+            move_to(ctx, fire(ctx.plan, ctx.pos, "withdraw"))
+            return {"step": ctx.sess.current_step}
+    raise Conflict(f"the session has ended ({ended[0]})", ended[1])

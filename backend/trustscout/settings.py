@@ -1,0 +1,52 @@
+"""Settings from the environment (pydantic-settings), validated once at start-up.
+
+Development needs nothing (SQLite under ``var/``); production refuses to start without a
+real ``TRUSTSCOUT_SECRET``.  Tests build ``Settings(...)`` directly and pass it to
+``create_app``.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+PLACEHOLDER_SECRETS = {"", "changeme", "change-me", "secret", "placeholder", "dev", "development"}
+
+
+def default_database_url() -> str:
+    return f"sqlite:///{PROJECT_ROOT / 'var' / 'trustscout.db'}"
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="TRUSTSCOUT_", extra="ignore", populate_by_name=True)
+
+    env: Literal["development", "production", "test"] = "development"
+    database_url: str = Field(
+        default_factory=default_database_url,
+        validation_alias="DATABASE_URL",
+        description="SQLAlchemy URL; default SQLite at var/trustscout.db under the project.",
+    )
+    secret: str = ""
+    retry_after_seconds: int = Field(default=2, ge=1)
+    static_dir: Path = PROJECT_ROOT / "frontend" / "static"
+    templates_dir: Path = PROJECT_ROOT / "frontend" / "templates"
+
+    @model_validator(mode="after")
+    def _production_secret(self) -> Settings:
+        if self.env == "production" and (
+            self.secret.strip().lower() in PLACEHOLDER_SECRETS or len(self.secret) < 16
+        ):
+            raise ValueError(
+                "TRUSTSCOUT_SECRET must be set to a real secret (16+ characters) in production"
+            )
+        return self
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    return Settings()

@@ -1,0 +1,27 @@
+"""Every table, importable from one place (Alembic's target metadata)."""
+
+from trustscout.store.base import Base
+from trustscout.store.models_data import (
+    Encounter,
+    Event,
+    LearningUpdate,
+    MissionRun,
+    Question,
+    SurveyResponse,
+)
+from trustscout.store.models_session import (
+    Assignment,
+    Consent,
+    Identity,
+    Participant,
+    Session,
+    SessionToken,
+    Step,
+)
+from trustscout.store.models_study import AuditLog, Condition, Researcher, Study, StudyVersion
+
+__all__ = [
+    "Assignment", "AuditLog", "Base", "Condition", "Consent", "Encounter", "Event", "Identity",
+    "LearningUpdate", "MissionRun", "Participant", "Question", "Researcher", "Session",
+    "SessionToken", "Step", "Study", "StudyVersion", "SurveyResponse",
+]

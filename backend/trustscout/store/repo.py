@@ -1,0 +1,138 @@
+"""Queries the services need, by name; callers pass the open ``Session`` (they own the transaction)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+from sqlalchemy import func, select, update
+from sqlalchemy.orm import Session as Db
+
+from trustscout.store.models import (
+    Condition,
+    Encounter,
+    Identity,
+    MissionRun,
+    Session,
+    SessionToken,
+    Step,
+    Study,
+    StudyVersion,
+)
+
+COUNTED = ("in_progress", "completed")
+
+
+def study_by_slug(db: Db, slug: str) -> Study | None:
+    return db.scalar(select(Study).where(Study.slug == slug))
+
+
+def lock_study(db: Db, study_id: int) -> None:
+    """Serialise arrivals to one study (PostgreSQL advisory lock; SQLite's write lock is global)."""
+    if db.get_bind().dialect.name == "postgresql":
+        db.execute(select(func.pg_advisory_xact_lock(1_000_000 + study_id)))
+
+
+def version(db: Db, version_id: int) -> StudyVersion:
+    v = db.get(StudyVersion, version_id)
+    assert v is not None
+    return v
+
+
+def versions(db: Db, study_id: int) -> list[StudyVersion]:
+    return list(db.scalars(select(StudyVersion).where(StudyVersion.study_id == study_id)
+                           .order_by(StudyVersion.number)))
+
+
+def version_by_hash(db: Db, study_id: int, content_hash: str) -> StudyVersion | None:
+    return db.scalar(select(StudyVersion).where(StudyVersion.study_id == study_id,
+                                                StudyVersion.content_hash == content_hash))
+
+
+def conditions(db: Db, version_id: int) -> dict[str, Condition]:
+    rows = db.scalars(select(Condition).where(Condition.study_version_id == version_id))
+    return {c.cell_id: c for c in rows}
+
+
+def session_by_token(db: Db, token_hash: str, for_update: bool = False) -> Session | None:
+    q = (select(Session).join(SessionToken, SessionToken.session_id == Session.id)
+         .where(SessionToken.token_hash == token_hash))
+    if for_update:
+        q = q.with_for_update(of=Session)
+    return db.scalar(q)
+
+
+def identity(db: Db, study_id: int, platform: str, external_id: str) -> Identity | None:
+    return db.scalar(select(Identity).where(Identity.study_id == study_id,
+                                            Identity.platform == platform,
+                                            Identity.external_id == external_id))
+
+
+def latest_session(db: Db, participant_id: int, for_update: bool = False) -> Session | None:
+    q = select(Session).where(Session.participant_id == participant_id).order_by(Session.id.desc()).limit(1)
+    if for_update:
+        q = q.with_for_update()
+    return db.scalar(q)
+
+
+def expire_idle(db: Db, study_id: int, cutoff: datetime, now: datetime) -> int:
+    """Mark in-progress sessions idle since before ``cutoff`` as expired; the count."""
+    result = db.execute(
+        update(Session)
+        .where(Session.study_id == study_id, Session.status == "in_progress",
+               Session.last_activity_at < cutoff)
+        .values(status="expired", phase="expired", ended_at=now)
+        .execution_options(synchronize_session=False)
+    )
+    return int(result.rowcount or 0)  # type: ignore[attr-defined]
+
+
+def cell_counts(db: Db, study_id: int, simulated: bool, test: bool) -> dict[str, int]:
+    """Sessions completed or in progress per cell id, among sessions of the same kind."""
+    q = (select(Condition.cell_id, func.count(Session.id))
+         .join(Session, Session.condition_id == Condition.id)
+         .where(Session.study_id == study_id, Session.status.in_(COUNTED),
+                Session.simulated == simulated, Session.test == test)
+         .group_by(Condition.cell_id))
+    return {cell: int(n) for cell, n in db.execute(q)}
+
+
+def counted_total(db: Db, study_id: int) -> int:
+    return int(db.scalar(select(func.count(Session.id)).where(
+        Session.study_id == study_id, Session.status.in_(COUNTED),
+        Session.simulated.is_(False), Session.test.is_(False))) or 0)
+
+
+def step_record(db: Db, session_id: int, seq: int) -> Step | None:
+    return db.scalar(select(Step).where(Step.session_id == session_id, Step.seq == seq))
+
+
+def mission_run(db: Db, session_id: int, mission_index: int) -> MissionRun | None:
+    return db.scalar(select(MissionRun).where(MissionRun.session_id == session_id,
+                                              MissionRun.mission_index == mission_index))
+
+
+def last_run(db: Db, session_id: int, practice: bool | None = None) -> MissionRun | None:
+    q = select(MissionRun).where(MissionRun.session_id == session_id)
+    if practice is not None:
+        q = q.where(MissionRun.practice.is_(practice))
+    return db.scalar(q.order_by(MissionRun.mission_index.desc()).limit(1))
+
+
+def encounter_at(db: Db, session_id: int, mission_index: int, within: int) -> Encounter | None:
+    return db.scalar(select(Encounter).where(Encounter.session_id == session_id,
+                                             Encounter.mission_index == mission_index,
+                                             Encounter.within_index == within))
+
+
+def encounter_count(db: Db, session_id: int) -> int:
+    return int(db.scalar(select(func.count(Encounter.id)).where(Encounter.session_id == session_id)) or 0)
+
+
+def encounters(db: Db, session_id: int) -> list[Encounter]:
+    return list(db.scalars(select(Encounter).where(Encounter.session_id == session_id)
+                           .order_by(Encounter.trial_index)))
+
+
+def mission_runs(db: Db, session_id: int) -> list[MissionRun]:
+    return list(db.scalars(select(MissionRun).where(MissionRun.session_id == session_id)
+                           .order_by(MissionRun.mission_index)))
