@@ -1,13 +1,19 @@
-"""The robot scout: assess a building, recommend, explain; its state round-trips exactly.
+"""The robot scout: assess a building, recommend, explain, learn; its state round-trips exactly.
 
 A ``RobotSpec`` is everything fixed by the study config and condition; a ``Robot`` adds
 the mutable state (believed observation model, learning data, its own random stream)
 that serialises to canonical JSON.  The digest of that JSON identifies a state, so a
 replay can prove it met the same robot.
+
+Learning modes (``domain.learning``): ``none`` reasons with its believed model for ever;
+``model_based`` updates that model after every revealed threat and reasons with it;
+``model_free`` recommends ``argmax_a Q(ω, a)`` and never consults its POMDP after
+initialisation — its POMDP-style explanations read the model that policy matching finds.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -16,15 +22,23 @@ import numpy as np
 
 from trustscout.domain.belief import posterior
 from trustscout.domain.canonical import digest
-from trustscout.domain.decision import Decision, Threshold, decide, threshold
+from trustscout.domain.decision import Decision, Threshold, choose, decide, threshold
 from trustscout.domain.explanation.context import assessment_context, sensor_reliability
+from trustscout.domain.explanation.learning_context import learning_context, update_context
+from trustscout.domain.explanation.learning_templates import LEARNING_OUTCOME_TEMPLATES, renderable
 from trustscout.domain.explanation.render import Explainer
 from trustscout.domain.explanation.templates import OUTCOME_TEMPLATES
+from trustscout.domain.learning import experience, learner
+from trustscout.domain.learning.learner import LearningUpdate
+from trustscout.domain.learning.matcher import Matched, match_policy
+from trustscout.domain.learning.spec import MODEL_FREE, NONE, LearningSpec
 from trustscout.domain.policy_tree import Node, PolicyMap, build_tree, describe
 from trustscout.domain.reward import Outcome, RewardModel
-from trustscout.domain.sensors import ObservationModel
+from trustscout.domain.sensors import ObservationModel, Sensor
 from trustscout.domain.threats import ThreatSpace
-from trustscout.domain.types import GEAR, NONE_THREAT, Action, Readings, ThreatId, combo_key
+from trustscout.domain.types import GEAR, NONE_THREAT, Action, Readings, ThreatId, combo_key, other
+
+AFTER_OUTCOME = OUTCOME_TEMPLATES | LEARNING_OUTCOME_TEMPLATES
 
 
 @dataclass(frozen=True)
@@ -33,7 +47,16 @@ class RobotSpec:
     believed: ObservationModel
     reward: RewardModel
     explainer: Explainer
-    learning: str = "none"
+    #: A ``LearningSpec``, or just a mode name (``"none"`` = the 2016 robot).
+    learning: LearningSpec | str = NONE
+
+    @property
+    def learning_spec(self) -> LearningSpec:
+        return self.learning if isinstance(self.learning, LearningSpec) else LearningSpec(self.learning)
+
+    @property
+    def mode(self) -> str:
+        return self.learning_spec.mode
 
 
 @dataclass(frozen=True)
@@ -67,6 +90,8 @@ class OutcomeReport:
     participant_correct: bool
     outcome: Outcome
     texts: Mapping[str, str]
+    #: What the building taught a learning robot (None for learning ``none``).
+    update: LearningUpdate | None = None
 
 
 def robot_correct(recommendation: Action, threat: ThreatId) -> bool:
@@ -77,7 +102,7 @@ def robot_correct(recommendation: Action, threat: ThreatId) -> bool:
 class Robot:
     def __init__(self, spec: RobotSpec, state: Mapping[str, Any]) -> None:
         self.spec = spec
-        self._state: dict[str, Any] = dict(state)
+        self._state: dict[str, Any] = copy.deepcopy(dict(state))
         self._rng = np.random.Generator(np.random.PCG64())
         self._rng.bit_generator.state = state["rng"]
         self._load_model()
@@ -85,32 +110,45 @@ class Robot:
     # -- state ---------------------------------------------------------------------------
     @classmethod
     def fresh(cls, spec: RobotSpec, seed: int) -> Robot:
+        """A new robot; with pre-experience it has already met N simulated buildings."""
         rng = np.random.Generator(np.random.PCG64(seed))
+        ls = spec.learning_spec
         state = {
             "believed": spec.believed.to_json(),
             "compliance": spec.reward.compliance,
             "steps": 0,
             "seed": seed,
             "rng": rng.bit_generator.state,
-            "learning": {},
+            "learning": learner.initial_state(ls, spec.believed, spec.threats, spec.reward),
         }
-        return cls(spec, state)
+        robot = cls(spec, state)
+        if ls.learns and ls.pre_experience > 0:
+            world = ls.world_model or spec.believed
+            for threat, readings in experience.simulate(spec.threats, world, ls.pre_experience, robot._rng):
+                rec = robot.recommend(readings)
+                robot._learn(readings, threat, rec, rec)
+        return robot
 
     @classmethod
     def restore(cls, spec: RobotSpec, state: Mapping[str, Any]) -> Robot:
         return cls(spec, state)
 
     def state(self) -> dict[str, Any]:
-        out = dict(self._state)
+        out = copy.deepcopy(self._state)
         out["rng"] = self._rng.bit_generator.state
         return out
 
     def digest(self) -> str:
-        return digest(self.state())
+        return digest({**self._state, "rng": self._rng.bit_generator.state})
 
     @property
     def rng(self) -> np.random.Generator:
         return self._rng
+
+    @property
+    def learning(self) -> Mapping[str, Any]:
+        section: Mapping[str, Any] = self._state["learning"]
+        return section
 
     def _load_model(self) -> None:
         self.model = ObservationModel.from_json(
@@ -118,47 +156,104 @@ class Robot:
         )
         self.reward = self.spec.reward.with_compliance(self._state["compliance"])
         self._policy_cache: tuple[PolicyMap, Node, Action | None, list[str]] | None = None
+        self._matched: Matched | None = None
         self._reliability = sensor_reliability(self.model, self.spec.threats)
 
     # -- reasoning -----------------------------------------------------------------------
+    def policy_map(self) -> dict[str, Action | None]:
+        """Recommendation per reading combination (None: impossible under the model)."""
+        if self.spec.mode == MODEL_FREE:
+            return learner.q_policy(self._state["learning"]["q"])
+        prior = self.spec.threats.prior
+        policy: dict[str, Action | None] = {}
+        for combo in self.model.combinations():
+            post = posterior(prior, self.model, combo)
+            key = combo_key(combo, self.model.order)
+            policy[key] = None if post.impossible else decide(self.reward, post.belief).recommendation
+        return policy
+
     def policy(self) -> tuple[PolicyMap, Node, Action | None, list[str]]:
-        """The current policy over every reading combination, its tree and its rule text."""
+        """The current policy over every reading combination, its tree and its rule text.
+
+        For a model-free robot this is the learned Q policy.
+        """
         if self._policy_cache is None:
-            prior = self.spec.threats.prior
-            policy: dict[str, Action | None] = {}
-            for combo in self.model.combinations():
-                post = posterior(prior, self.model, combo)
-                key = combo_key(combo, self.model.order)
-                policy[key] = None if post.impossible else decide(self.reward, post.belief).recommendation
-            tree = build_tree(policy, self.model.sensors)
-            phrases = {s.id: {r: s.phrase(r) for r in s.readings} for s in self.model.sensors}
-            action, clauses = describe(tree, self.model.sensors, phrases, policy)
-            self._policy_cache = (policy, tree, action, clauses)
+            policy = self.policy_map()
+            tree, action, clauses = _tree(tuple(policy.items()), self.model.sensors)
+            self._policy_cache = (policy, tree, action, list(clauses))
         return self._policy_cache
+
+    def matched(self) -> Matched:
+        """Policy matching of the current policy on the condition's grid (cached per state)."""
+        if self._matched is None:
+            self._matched = match_policy(self.spec, self.policy()[0], self._state["learning"])
+        return self._matched
+
+    def recommend(self, readings: Readings) -> Action:
+        """The recommendation alone (no texts, no exploration)."""
+        clean = self.model.validate_readings(readings)
+        if self.spec.mode == MODEL_FREE:
+            return choose(self._state["learning"]["q"][combo_key(clean, self.model.order)])[0]
+        return decide(self.reward, posterior(self.spec.threats.prior, self.model, clean).belief).recommendation
 
     def assess(self, readings: Readings, building: str, route_reason: str = "planned") -> Assessment:
         clean = self.model.validate_readings(readings)
         state_digest = self.digest()
-        post = posterior(self.spec.threats.prior, self.model, clean)
+        key = combo_key(clean, self.model.order)
+        mode = self.spec.mode
+        reasoning, reliability = self.model, self._reliability
+        if mode == MODEL_FREE:
+            m = self.matched()
+            reasoning, reliability = m.model, m.reliability
+        post = posterior(self.spec.threats.prior, reasoning, clean)
         decision = decide(self.reward, post.belief)
+        if mode == MODEL_FREE:
+            values = dict(self._state["learning"]["q"][key])
+            rec, tie = choose(values)
+            eps = self.spec.learning_spec.model_free.exploration
+            if eps > 0 and self._rng.random() < eps:
+                rec = other(rec)  # ε-greedy: only when a study asks for it (default never)
+            decision = Decision(values, decision.components, rec, tie)
         thr = threshold(self.reward, self.model.threats)
-        _, _, p_action, p_clauses = self.policy()
+        policy, _, p_action, p_clauses = self.policy()
         context = assessment_context(
             building=building,
             readings=clean,
             belief=post.belief,
             decision=decision,
             threshold=thr,
-            model=self.model,
+            model=reasoning,
             threats=self.spec.threats,
             route_reason=route_reason,
             policy_action=p_action,
             policy_clauses=p_clauses,
-            learning=self.spec.learning,
-            reliability=self._reliability,
+            learning=mode,
+            reliability=reliability,
         )
-        ids = tuple(t for t in self.spec.explainer.ids() if t not in OUTCOME_TEMPLATES)
+        context.update(
+            learning_context(
+                spec=self.spec,
+                learning=self._state["learning"],
+                compliance=float(self._state["compliance"]),
+                key=key,
+                readings=clean,
+                decision=decision,
+                policy=policy,
+                start_policy=_start_policy(self.spec) if mode == MODEL_FREE else {},
+                reliability=self._reliability,
+                start_reliability=_start_reliability(self.spec),
+                matched=self.matched() if mode == MODEL_FREE else None,
+                base=context,
+            )
+        )
+        ids = tuple(
+            t for t in self.spec.explainer.ids() if t not in AFTER_OUTCOME and renderable(t, mode)
+        )
         texts = self.spec.explainer.render_all(ids, context)
+        model: dict[str, Any] = {"believed": reasoning.to_json(), "compliance": self._state["compliance"]}
+        if mode == MODEL_FREE:
+            model["q"] = dict(decision.values)
+            model["matched"] = True
         return Assessment(
             building=building,
             readings=clean,
@@ -169,14 +264,27 @@ class Robot:
             explanations=texts,
             context=context,
             state_digest=state_digest,
-            model={"believed": self._state["believed"], "compliance": self._state["compliance"]},
+            model=model,
         )
 
-    def report_outcome(self, assessment: Assessment, threat: ThreatId, action: Action) -> OutcomeReport:
-        """What happened when the teammate entered; the after-outcome texts.
+    def _learn(self, readings: Readings, threat: ThreatId, recommendation: Action, action: Action) -> LearningUpdate:
+        update = learner.apply(
+            self.spec.learning_spec,
+            self._state,
+            key=combo_key(readings, self.model.order),
+            readings=readings,
+            threat=threat,
+            recommendation=recommendation,
+            action=action,
+            reward=self.reward,
+            initial_compliance=self.spec.reward.compliance,
+            threats=self.model.threats,
+        )
+        self._load_model()
+        return update
 
-        Learning robots extend this to update their state; the base robot only reports.
-        """
+    def report_outcome(self, assessment: Assessment, threat: ThreatId, action: Action) -> OutcomeReport:
+        """What happened when the teammate entered; a learning robot learns from it here."""
         outcome = self.spec.reward.outcome(action, threat)
         correct = robot_correct(assessment.recommendation, threat)
         context = dict(assessment.context)
@@ -187,7 +295,17 @@ class Robot:
             "injured": outcome.injured,
             "robot_correct": correct,
         }
-        ids = tuple(t for t in self.spec.explainer.ids() if t in OUTCOME_TEMPLATES)
+        update = None
+        mode = self.spec.mode
+        if self.spec.learning_spec.learns:
+            before = self._reliability
+            policy_before = self.policy()[0]
+            update = self._learn(assessment.readings, threat, assessment.recommendation, action)
+            context["update"] = update_context(
+                update, before, self._reliability, policy_before, self.policy()[0],
+                self.spec.reward.completion,
+            )
+        ids = tuple(t for t in self.spec.explainer.ids() if t in AFTER_OUTCOME and renderable(t, mode))
         texts = self.spec.explainer.render_all(ids, context)
         self._state["steps"] = int(self._state["steps"]) + 1
         return OutcomeReport(
@@ -198,4 +316,52 @@ class Robot:
             participant_correct=(action == GEAR) == (threat != NONE_THREAT),
             outcome=outcome,
             texts=texts,
+            update=update,
         )
+
+
+_TREES: dict[tuple[Any, ...], tuple[Node, Action | None, tuple[str, ...]]] = {}
+
+
+def _tree(policy: tuple[tuple[str, Action | None], ...], sensors: tuple[Sensor, ...]) -> tuple[Node, Action | None, tuple[str, ...]]:
+    """The compact tree and its rule text, shared by every robot with the same policy."""
+    signature = tuple((s.id, s.readings, tuple(sorted(s.phrases.items()))) for s in sensors)
+    hit = _TREES.get((policy, signature))
+    if hit is None:
+        as_map = dict(policy)
+        tree = build_tree(as_map, sensors)
+        phrases = {s.id: {r: s.phrase(r) for r in s.readings} for s in sensors}
+        action, clauses = describe(tree, sensors, phrases, as_map)
+        hit = (tree, action, tuple(clauses))
+        if len(_TREES) > 4096:
+            _TREES.clear()
+        _TREES[(policy, signature)] = hit
+    return hit
+
+
+_START: dict[int, tuple[RobotSpec, dict[str, Any]]] = {}
+
+
+def _start(spec: RobotSpec) -> dict[str, Any]:
+    """What the robot was at the start (initial reliability, initial Q policy), per spec."""
+    hit = _START.get(id(spec))
+    if hit is None or hit[0] is not spec:
+        reliability = sensor_reliability(spec.believed, spec.threats)
+        policy: dict[str, Action | None] = {}
+        q0: dict[str, dict[str, float]] = {}
+        if spec.mode == MODEL_FREE:
+            q0 = learner.initial_state(spec.learning_spec, spec.believed, spec.threats, spec.reward)["q"]
+            policy = learner.q_policy(q0)
+        hit = (spec, {"reliability": reliability, "policy": policy, "q": q0})
+        if len(_START) > 1024:
+            _START.clear()
+        _START[id(spec)] = hit
+    return hit[1]
+
+
+def _start_policy(spec: RobotSpec) -> dict[str, Any]:
+    return {"policy": _start(spec)["policy"], "q": _start(spec)["q"]}
+
+
+def _start_reliability(spec: RobotSpec) -> list[dict[str, Any]]:
+    return list(_start(spec)["reliability"])

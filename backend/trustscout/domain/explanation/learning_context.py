@@ -1,0 +1,209 @@
+"""Context keys of the learning templates: the robot's own numbers, rounded once.
+
+``q`` — the Q ratio is defined on expected **costs**, ``cost(a) = completion − Q(a)`` (the
+negated health + time reward; completion is the same for both actions, so it drops out).
+With ``better`` the cheaper action and ``worse`` the other:
+
+* both costs > 0 and unequal: ``kind = ratio``, ``ratio = cost(worse) / cost(better)``
+  (one decimal, half up) — "about 3.2 times better";
+* ``cost(better) == 0 < cost(worse)``: ``kind = free`` (no ratio exists);
+* equal costs: ``kind = equal``;
+* otherwise (a negative cost, i.e. a gain): ``kind = difference`` with
+  ``cost(worse) − cost(better)``.
+
+Costs print with one decimal (``rounding.one_decimal``); percentages with ``percent``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from trustscout.domain.learning import experience
+from trustscout.domain.learning.policy_matching import Matches
+from trustscout.domain.rounding import one_decimal, percent
+from trustscout.domain.sensors import ObservationModel, Sensor
+from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, Action, Readings, other
+
+PHRASES = {GEAR: "wearing protective gear", NO_GEAR: "not wearing protective gear"}
+
+
+def costs(values: Mapping[Action, float], completion: float) -> dict[Action, float]:
+    return {a: completion - values[a] for a in ACTIONS}
+
+
+def q_values(values: Mapping[Action, float], completion: float) -> dict[str, Any]:
+    c = costs(values, completion)
+    better: Action = GEAR if c[GEAR] <= c[NO_GEAR] else NO_GEAR
+    worse = other(better)
+    if c[better] == c[worse]:
+        kind, ratio = "equal", None
+    elif c[better] > 0:
+        kind, ratio = "ratio", one_decimal(c[worse] / c[better])
+    elif c[better] == 0:
+        kind, ratio = "free", None
+    else:
+        kind, ratio = "difference", None
+    return {
+        "values": dict(values),
+        "cost": {a: one_decimal(v) for a, v in c.items()},
+        "better": better,
+        "worse": worse,
+        "better_phrase": PHRASES[better],
+        "worse_phrase": PHRASES[worse],
+        "kind": kind,
+        "ratio": ratio,
+        "difference": one_decimal(c[worse] - c[better]),
+    }
+
+
+def readings_clause(readings: Sequence[Mapping[str, Any]]) -> str:
+    """``a, b and c`` of the reading phrases (list joining, not wording)."""
+    phrases = [str(r["phrase"]) for r in readings]
+    if len(phrases) <= 1:
+        return "".join(phrases)
+    return ", ".join(phrases[:-1]) + " and " + phrases[-1]
+
+
+def data_context(data: Mapping[str, Any], key: str) -> dict[str, int]:
+    n, k = experience.visits(data, key), experience.threat_present(data, key)
+    return {"visits": n, "threat_present": k, "no_threat": n - k}
+
+
+def reliability_changes(before: list[dict[str, Any]], after: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The sensor rates (as the O template states them) whose rounded percent moved."""
+    out = []
+    for b, a in zip(before, after, strict=True):
+        for kind in ("miss", "false_alarm"):
+            if b[kind] != a[kind]:
+                out.append({"label": a["label"], "detects_label": a["detects_label"], "kind": kind,
+                            "before": b[kind], "after": a[kind]})
+    return out
+
+
+def counterfactuals(
+    policy: Mapping[str, Action | None], sensors: Sequence[Sensor], readings: Readings, current: Action
+) -> list[dict[str, str]]:
+    """Single-sensor changes of the readings that flip the policy's recommendation."""
+    order = tuple(s.id for s in sensors)
+    out = []
+    for s in sensors:
+        for r in s.readings:
+            if r == readings[s.id]:
+                continue
+            changed = dict(readings)
+            changed[s.id] = r
+            action = policy.get(",".join(f"{x}={changed[x]}" for x in order))
+            if action is not None and action != current:
+                out.append({"sensor": s.id, "reading": r, "phrase": s.phrase(r), "action": action})
+    return out
+
+
+def policy_changes(now: Mapping[str, Action | None], start: Mapping[str, Action | None]) -> int:
+    return sum(1 for k, a in now.items() if a is not None and start.get(k) is not None and a != start[k])
+
+
+def matches_context(matches: Matches, model: ObservationModel, reliability: list[dict[str, Any]]) -> dict[str, Any]:
+    labels = {s.id: s.label for s in model.sensors}
+    ranges = []
+    for p, (lo, hi) in zip(matches.table.problem.parameters, matches.ranges, strict=True):
+        ranges.append({
+            "parameter": p.name,
+            "label": labels[p.sensor],
+            "rate_label": "detection rate" if p.rate == "detect" else "false-alarm rate",
+            "low": percent(float(lo)),
+            "high": percent(float(hi)),
+            "agreed": lo == hi,
+        })
+    return {
+        "count": matches.count,
+        "total": matches.total,
+        "exact": matches.exact,
+        "disagreements": matches.disagreements,
+        "rule": matches.rule,
+        "sensors": reliability,
+        "ranges": ranges,
+        "chosen": {p.name: percent(float(v)) for p, v in zip(matches.table.problem.parameters, matches.chosen, strict=True)},
+    }
+
+
+
+def learning_context(
+    *,
+    spec: Any,
+    learning: Mapping[str, Any],
+    compliance: float,
+    key: str,
+    readings: Readings,
+    decision: Any,
+    policy: Mapping[str, Action | None],
+    start_policy: Mapping[str, Any],
+    reliability: list[dict[str, Any]],
+    start_reliability: list[dict[str, Any]],
+    matched: Any,
+    base: Mapping[str, Any],
+) -> dict[str, Any]:
+    """The learning keys of an assessment's context (added to the POMDP keys)."""
+    ls = spec.learning_spec
+    completion = spec.reward.completion
+    rec = decision.recommendation
+    seen = learning.get("compliance_seen", {})
+    out: dict[str, Any] = {
+        "q": q_values(decision.values, completion),
+        "readings_clause": readings_clause(base["readings"]),
+        "why_not": {"other": other(rec)},
+        "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),
+        "compliance": {
+            "percent": percent(compliance),
+            "learned": ls.learn_compliance,
+            "followed": int(seen.get("followed", 0)),
+            "total": int(seen.get("total", 0)),
+        },
+    }
+    if not ls.learns:
+        return out
+    out["data"] = data_context(learning["experience"], key)
+    if ls.mode == "model_free":
+        now = costs(learning["q"][key], completion)
+        start = costs(start_policy["q"][key], completion)
+        out["learned"] = {
+            "mode": "model_free",
+            "changed": policy_changes(policy, start_policy["policy"]),
+            "combos": len(policy),
+            "here_changed": policy.get(key) != start_policy["policy"].get(key),
+            "now": {a: one_decimal(v) for a, v in now.items()},
+            "start": {a: one_decimal(v) for a, v in start.items()},
+        }
+        out["matches"] = matches_context(matched.matches, matched.model, matched.reliability)
+    else:
+        out["learned"] = {"mode": ls.mode, "changes": reliability_changes(start_reliability, reliability)}
+    return out
+
+
+def update_context(
+    update: Any,
+    reliability_before: list[dict[str, Any]],
+    reliability_after: list[dict[str, Any]],
+    policy_before: Mapping[str, Action | None],
+    policy_after: Mapping[str, Action | None],
+    completion: float,
+) -> dict[str, Any]:
+    """The ``update`` key of the after-outcome context (the ``learned`` template)."""
+    out: dict[str, Any] = {
+        "mode": update.mode,
+        "policy_before": policy_before.get(update.key),
+        "policy_after": policy_after.get(update.key),
+        "policy_changed": policy_before.get(update.key) != policy_after.get(update.key),
+    }
+    if update.mode == "model_free":
+        action = next(iter(update.targets))
+        out.update({
+            "action": action,
+            "other": other(action),
+            "counterfactual": len(update.targets) > 1,
+            "before": {a: one_decimal(v) for a, v in costs(update.q_before, completion).items()},
+            "after": {a: one_decimal(v) for a, v in costs(update.q_after, completion).items()},
+        })
+    else:
+        out["changes"] = reliability_changes(reliability_before, reliability_after)
+    return out
