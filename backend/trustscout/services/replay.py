@@ -1,0 +1,118 @@
+"""Replay a session: re-run the robot from the stored config version, seeds and choices.
+
+For every mission the robot is rebuilt exactly as the flow built it (``study.runs``), every
+building is re-assessed and, where the participant chose, resolved with the recorded
+choice.  Each recomputed record is compared field by field (canonical JSON) with what was
+stored, and with the digest stored beside it; the first difference is named.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from trustscout.domain.canonical import canonical_json
+from trustscout.domain.robot import Robot
+from trustscout.domain.route import lookahead_next, scripted_order
+from trustscout.services.context import load
+from trustscout.services.errors import NotFound
+from trustscout.services.missions import assessment_of, outcome_of
+from trustscout.store import repo
+from trustscout.store.database import Database
+from trustscout.store.models import Session
+from trustscout.study.encounter import assess, resolve, shown_after, shown_report
+from trustscout.study.robot_factory import build_mission
+from trustscout.study.runs import (
+    assessment_record,
+    mission_levels,
+    outcome_record,
+    record_digest,
+    setup_for,
+    start_state,
+)
+
+
+@dataclass
+class ReplayResult:
+    session_id: int
+    encounters: int = 0
+    differences: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.differences
+
+
+def _compare(where: str, recorded: dict[str, Any], replayed: dict[str, Any], stored_digest: str | None,
+             out: list[str]) -> None:
+    for key in replayed:
+        a, b = canonical_json(recorded.get(key)), canonical_json(replayed[key])
+        if a != b:
+            out.append(f"{where}: {key} differs: recorded {a[:200]} but replay gives {b[:200]}")
+            return
+    if stored_digest is not None and stored_digest != record_digest(replayed):
+        out.append(f"{where}: the stored digest {stored_digest[:12]} does not match the record")
+
+
+def replay_session(db: Database, session_id: int) -> ReplayResult:
+    with db.read() as s:
+        sess = s.get(Session, session_id)
+        if sess is None:
+            raise NotFound(f"no session {session_id}")
+        ctx = load(s, sess)
+        cfg, plan = ctx.cfg, ctx.plan
+        result = ReplayResult(session_id)
+        carried: dict[str, Any] | None = None
+        by_run: dict[int, list[Any]] = {}
+        for enc in repo.encounters(s, sess.id):
+            by_run.setdefault(enc.mission_index, []).append(enc)
+        for run in repo.mission_runs(s, sess.id):
+            where = f"mission {run.mission_id}"
+            levels = mission_levels(cfg, plan, ctx.cell, run.mission_index)
+            if canonical_json(levels) != canonical_json(run.levels):
+                result.differences.append(f"{where}: factor levels differ: {run.levels} vs {levels}")
+                return result
+            setup = setup_for(cfg, levels)
+            state = start_state(cfg, plan, setup, sess.robot_seed, run.mission_index,
+                                carried if not run.practice else None)
+            robot = Robot.restore(setup.spec, state)
+            if robot.digest() != run.start_digest:
+                result.differences.append(f"{where}: the robot's starting state differs")
+                return result
+            mission = cfg.all_missions()[run.mission_index]
+            built = build_mission(cfg, mission)
+            visited: list[int] = []
+            for enc in sorted(by_run.get(run.mission_index, []), key=lambda e: e.within_index):
+                here = f"{where}, trial {enc.trial_index} ({enc.building_name})"
+                index = _building(cfg, built, enc, visited)
+                if index != enc.building_index:
+                    result.differences.append(f"{here}: building_index differs: recorded "
+                                              f"{enc.building_index} but the route gives {index}")
+                    return result
+                visited.append(index)
+                a = assess(cfg, setup, robot, mission, index, enc.route_reason)
+                record = assessment_record(setup, a, shown_report(setup, a), built.buildings[index].id)
+                _compare(here, assessment_of(enc), record, enc.assessment_digest, result.differences)
+                if result.differences:
+                    return result
+                result.encounters += 1
+                if enc.choice is None:
+                    break
+                report = resolve(cfg, robot, mission, index, a, enc.choice)
+                out = outcome_record(report, shown_after(setup, report), robot.digest())
+                _compare(here + " outcome", outcome_of(enc), out, enc.outcome_digest, result.differences)
+                if result.differences:
+                    return result
+            if not run.practice:
+                carried = robot.state()
+        return result
+
+
+def _building(cfg: Any, built: Any, enc: Any, visited: list[int]) -> int:
+    if enc.within_index == 0:
+        return int(built.start)
+    if enc.route_reason == "directed":
+        return int(enc.building_index)  # the participant's recorded choice
+    if cfg.route.mode == "lookahead":
+        return lookahead_next(built, visited[-1], visited, cfg.route.horizon, cfg.route.speed).index
+    return scripted_order(built)[enc.within_index]

@@ -1,0 +1,71 @@
+"""Truly concurrent arrivals against a running server (threads, not a sequential client)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
+
+import httpx
+import yaml
+from sqlalchemy import func, select
+
+from tests.support.databases import DEMO, load_config
+from trustscout.store.database import Database
+from trustscout.store.models import Assignment, Identity, Participant, Session, Study
+
+
+def _three_cells(slug: str) -> str:
+    cfg = yaml.safe_load(DEMO.read_text("utf-8"))
+    cfg["slug"] = slug
+    cfg["explanation_sets"]["confidence"] = {"shows": ["S"]}
+    cfg["design"]["between"]["explanation"] = ["decision_only", "transparent", "confidence"]
+    cfg["assignment"] = {"strategy": "balanced"}
+    return yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True)
+
+
+def _arrive(url: str, body: dict[str, object]) -> int:
+    with httpx.Client(base_url=url, timeout=60) as c:
+        return c.post("/api/v1/sessions", json=body).status_code
+
+
+def test_sixty_simultaneous_arrivals_fill_three_cells_evenly(server: object, db_url: str) -> None:
+    load_config(db_url, _three_cells("three"))
+    url = server.url  # type: ignore[attr-defined]
+    bodies = [{"study": "three", "params": {"PROLIFIC_PID": f"c{i}"}} for i in range(60)]
+    with ThreadPoolExecutor(max_workers=60) as pool:
+        codes = list(pool.map(lambda b: _arrive(url, b), bodies))
+    assert codes == [200] * 60
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            study = s.scalar(select(Study).where(Study.slug == "three"))
+            assert study is not None
+            cells = Counter(s.scalars(select(Assignment.cell_id).join(Session, Session.id == Assignment.session_id)
+                                      .where(Session.study_id == study.id)))
+            # each assignment recorded the counts it saw: 60 distinct inputs, 0…59 sessions before it
+            seen = sorted(sum(a.inputs["counts"].values()) for a in s.scalars(
+                select(Assignment).join(Session, Session.id == Assignment.session_id)
+                .where(Session.study_id == study.id)))
+    finally:
+        db.dispose()
+    assert sum(cells.values()) == 60 and len(cells) == 3
+    assert max(cells.values()) - min(cells.values()) <= 1
+    assert seen == list(range(60))
+
+
+def test_ten_simultaneous_arrivals_with_one_prolific_id_make_one_participant(server: object, db_url: str) -> None:
+    url = server.url  # type: ignore[attr-defined]
+    body = {"study": "demo", "params": {"PROLIFIC_PID": "same-person", "STUDY_ID": "st", "SESSION_ID": "se"}}
+    with ThreadPoolExecutor(max_workers=10) as pool:
+        codes = list(pool.map(lambda _: _arrive(url, body), range(10)))
+    assert codes == [200] * 10
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            ids = list(s.scalars(select(Identity.participant_id).where(Identity.external_id == "same-person")))
+            assert len(ids) == 1
+            sessions = s.scalar(select(func.count(Session.id)).where(Session.participant_id == ids[0]))
+            participants = s.scalar(select(func.count(Participant.id)).where(Participant.id == ids[0]))
+    finally:
+        db.dispose()
+    assert sessions == 1 and participants == 1
