@@ -10,16 +10,21 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
-from trustscout.web.participant import STATIC, TEMPLATES, router, strings
+from trustscout.web.participant import STATIC, TEMPLATES, get_study_facts, router, strings
 
 FACTS = {"demo": {"title": "Scouting the town", "language": "en", "min_screen": {"width": 1100, "height": 650}}}
 
 
 @pytest.fixture()
 def client() -> TestClient:
+    return _client(FACTS.get)
+
+
+def _client(facts: object) -> TestClient:
+    """The page router alone, its study lookup replaced (the full app is driven in tests/e2e)."""
     app = FastAPI()
-    app.state.study_facts = FACTS.get
     app.include_router(router)
+    app.dependency_overrides[get_study_facts] = lambda: facts
     return TestClient(app)
 
 
@@ -88,10 +93,7 @@ def test_an_unknown_study_gets_a_plain_404_page(client: TestClient) -> None:
 
 
 def test_study_text_in_the_title_is_escaped() -> None:
-    app = FastAPI()
-    app.state.study_facts = lambda slug: {"title": "<script>alert(1)</script>", "language": "en"}
-    app.include_router(router)
-    res = TestClient(app).get("/s/x")
+    res = _client(lambda slug: {"title": "<script>alert(1)</script>", "language": "en"}).get("/s/x")
     assert "<script>alert(1)</script>" not in res.text
     assert "&lt;script&gt;" in res.text
 

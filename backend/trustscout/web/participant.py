@@ -71,10 +71,18 @@ def modules() -> tuple[str, ...]:
 
 
 def get_study_facts(request: Request) -> StudyFacts:
-    """The app sets ``app.state.study_facts``; tests may override this dependency."""
-    facts: StudyFacts | None = getattr(request.app.state, "study_facts", None)
-    if facts is None:
-        return lambda slug: None
+    """The active study's public facts from the study service (None: no such active study)."""
+    from trustscout.services import studies
+    from trustscout.services.errors import NotFound
+
+    db = request.app.state.db
+
+    def facts(slug: str) -> Mapping[str, Any] | None:
+        try:
+            return studies.public_info(db, slug)
+        except NotFound:
+            return None
+
     return facts
 
 
