@@ -1,4 +1,4 @@
-"""``trustscout robot …``: ask a condition's robot what it makes of some readings."""
+"""``trustscout robot …``: ask a condition's robot about some readings, or let it learn."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from trustscout.domain.robot import Robot
 from trustscout.domain.types import DomainError
 from trustscout.study.conditions import UnknownCondition, find_cell
 from trustscout.study.config import load_file
+from trustscout.study.learning_run import TEAMMATES, learning_run
 from trustscout.study.robot_factory import robot_setup
 
 
@@ -24,6 +25,18 @@ def register(sub: Any) -> None:
     a.add_argument("--mission", type=int, default=0, help="Real mission index (within-subject factors).")
     a.add_argument("--json", action="store_true")
     a.set_defaults(func=assess)
+
+    learn = rs.add_parser("learn", help="Run the robot through N buildings of its true world.")
+    learn.add_argument("--config", required=True)
+    learn.add_argument("--condition", required=True)
+    learn.add_argument("--buildings", type=int, required=True, help="How many buildings (>= 1).")
+    learn.add_argument("--seed", type=int, required=True, help="World seed: which buildings.")
+    learn.add_argument("--robot-seed", type=int, help="The robot's own stream (default: --seed).")
+    learn.add_argument("--teammate", choices=TEAMMATES, default="follow")
+    learn.add_argument("--every", type=int, default=10, help="Trajectory entry every K buildings.")
+    learn.add_argument("--mission", type=int, default=0, help="Real mission whose factor levels apply.")
+    learn.add_argument("--json", action="store_true")
+    learn.set_defaults(func=learn_cmd)
 
 
 def assess(args: argparse.Namespace) -> int:
@@ -60,4 +73,38 @@ def assess(args: argparse.Namespace) -> int:
         mark = "*" if tid in out["shown"] else " "
         print(f" {mark} {tid:>16}: {text}")
     print(" (* = shown in this condition)")
+    return 0
+
+
+def learn_cmd(args: argparse.Namespace) -> int:
+    if args.buildings < 1:
+        raise CommandError(f"--buildings must be at least 1, got {args.buildings}")
+    if args.every < 1:
+        raise CommandError(f"--every must be at least 1, got {args.every}")
+    if args.seed < 0 or (args.robot_seed is not None and args.robot_seed < 0):
+        raise CommandError("seeds must be non-negative")
+    cfg = load_file(args.config)
+    try:
+        cell = find_cell(cfg, args.condition)
+    except UnknownCondition as exc:
+        raise CommandError(str(exc)) from None
+    setup = robot_setup(cfg, cell.levels_for_mission(args.mission))
+    out = learning_run(
+        cfg, setup, cell.id, buildings=args.buildings, seed=args.seed,
+        robot_seed=args.seed if args.robot_seed is None else args.robot_seed,
+        teammate=args.teammate, every=args.every,
+    )
+    if args.json:
+        emit_json(out)
+        return 0
+    print(f"condition {out['condition']}: learning {out['learning']}, carry-over {out['carry_over']}, "
+          f"{out['buildings']} buildings, teammate {out['teammate']}, {out['errors']} robot errors")
+    for row in out["trajectory"]:
+        print(f"  after {row['step']:>5} buildings: {row['errors_in_window']:>3} errors in the last "
+              f"{args.every}, models matching the policy: {row['matches']['count']}")
+    differ = [k for k, a in out["policy"].items() if out["optimal_policy"][k] not in (None, a)]
+    print(f"policy differs from the true-model optimum on {len(differ)} reading combinations"
+          + (": " + "; ".join(differ) if differ else ""))
+    for tid, text in out["explanations"].items():
+        print(f"  {tid:>16}: {text}")
     return 0

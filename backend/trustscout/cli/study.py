@@ -106,3 +106,9 @@ def _print_preview(result: dict[str, Any]) -> None:
             print(f"      says: {b['text']}")
             if b["after"]:
                 print(f"      then: {b['after']}")
+            if b.get("learned"):
+                print(f"      learned: {b['learned']}")
+    if result.get("last_error") is not None:
+        last = result["last_error"]
+        print(f"== {result['errors']} robot error(s) in the real missions; the last in "
+              f"{last['mission']}, building {last['step']} ({last['building']})")

@@ -1,7 +1,11 @@
 """Preview a condition: every mission with a teammate who follows the robot's advice.
 
-This is how a researcher checks a design's error schedule before piloting, and how an
-ethics board reads every text a condition can show.
+This is how a researcher checks a design's error schedule before piloting, calibrates a
+learning robot (where does it stop erring?), and how an ethics board reads every text a
+condition can show.  The practice mission gets its own fresh robot with the practice
+levels (the same in every condition) and never trains the condition's robot.  With
+``carry_over: across_missions`` one robot learns through all real missions (restored under
+each mission's levels); with ``fresh`` each real mission starts a fresh robot.
 """
 
 from __future__ import annotations
@@ -19,17 +23,26 @@ PREVIEW_SEED = 0
 
 def preview_cell(cfg: StudyConfig, cell: Cell) -> dict[str, Any]:
     missions = []
+    carried: Robot | None = None
+    errors_total = 0
+    last_error: dict[str, Any] | None = None
     for m_i, mission in enumerate(cfg.all_missions()):
         practice = cfg.practice is not None and m_i == 0
         real_index = m_i - (1 if cfg.practice else 0)
-        levels = cell.levels_for_mission(max(real_index, 0))
+        levels = dict(cfg.practice_levels) if practice else cell.levels_for_mission(real_index)
         setup = robot_setup(cfg, levels)
-        robot = Robot.fresh(setup.spec, PREVIEW_SEED)
+        if practice or cfg.carry_over == "fresh" or carried is None:
+            robot = Robot.fresh(setup.spec, PREVIEW_SEED)
+        else:
+            robot = Robot.restore(setup.spec, carried.state())
         built = build_mission(cfg, mission)
         rows = []
         for step, index in enumerate(visit_order(cfg, mission), start=1):
             a = assess(cfg, setup, robot, mission, index)
             report = resolve(cfg, robot, mission, index, a, a.recommendation)
+            if not practice and not report.robot_correct:
+                errors_total += 1
+                last_error = {"mission": mission.id, "step": step, "building": built.buildings[index].name}
             rows.append(
                 {
                     "step": step,
@@ -42,9 +55,27 @@ def preview_cell(cfg: StudyConfig, cell: Cell) -> dict[str, Any]:
                     "shown": list(shown_report(setup, a).ids),
                     "text": shown_report(setup, a).text,
                     "after": shown_after(setup, report).text,
+                    "learned": report.texts.get("learned", ""),
                 }
             )
+        if not practice:
+            carried = robot
         missions.append(
-            {"id": mission.id, "name": mission.name, "practice": practice, "levels": levels, "buildings": rows}
+            {
+                "id": mission.id,
+                "name": mission.name,
+                "practice": practice,
+                "levels": levels,
+                "learning": setup.spec.mode,
+                "errors": sum(1 for r in rows if not r["robot_correct"]),
+                "buildings": rows,
+            }
         )
-    return {"condition": cell.id, "factors": cell.factors(), "missions": missions}
+    return {
+        "condition": cell.id,
+        "factors": cell.factors(),
+        "carry_over": cfg.carry_over,
+        "errors": errors_total,
+        "last_error": last_error,
+        "missions": missions,
+    }

@@ -13,18 +13,27 @@ from typing import TypeVar
 
 from trustscout.domain.belief import posterior
 from trustscout.domain.decision import decide
+from trustscout.domain.explanation.learning_templates import LEARNING_TEMPLATES
 from trustscout.domain.explanation.render import Explainer
 from trustscout.domain.explanation.templates import DECISION, POMDP_TEMPLATES
+from trustscout.domain.learning.exact import fraction
+from trustscout.domain.learning.grid import GridParameter
+from trustscout.domain.learning.spec import (
+    LearningSpec,
+    MatchingSpec,
+    ModelBasedSpec,
+    ModelFreeSpec,
+)
 from trustscout.domain.reward import RewardModel
 from trustscout.domain.robot import RobotSpec, robot_correct
 from trustscout.domain.sensors import ObservationModel, Sensor
 from trustscout.domain.threats import Threat, ThreatSpace
 from trustscout.domain.types import Reading, SensorId
 from trustscout.domain.world import Building, Mission, building_readings, sample_threats, world_rng
+from trustscout.study.config.learning import learning_cfg
 from trustscout.study.config.robot import TableOverride
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.config.world import MissionCfg, slugify
-
 
 
 @dataclass(frozen=True)
@@ -88,7 +97,7 @@ def reward_model(cfg: StudyConfig) -> RewardModel:
 
 
 def explainer(cfg: StudyConfig) -> Explainer:
-    sources = dict(POMDP_TEMPLATES)
+    sources = {**POMDP_TEMPLATES, **LEARNING_TEMPLATES}
     sources.update(cfg.templates)
     return Explainer(sources)
 
@@ -97,22 +106,41 @@ def robot_setup(cfg: StudyConfig, levels: Mapping[str, str]) -> RobotSetup:
     ability = cfg.abilities[levels.get("ability", next(iter(cfg.abilities)))]
     explanation = cfg.explanation_sets[levels.get("explanation", next(iter(cfg.explanation_sets)))]
     model = base_model(cfg)
+    true_model = overridden(model, ability.true_model)
     spec = RobotSpec(
         threats=threat_space(cfg),
         believed=overridden(model, ability.believed_model),
         reward=reward_model(cfg),
         explainer=_cached_explainer(cfg),
-        learning=levels.get("learning", "none"),
+        learning=learning_spec(cfg, levels.get("learning", "none"), true_model),
     )
     return RobotSetup(
         spec=spec,
-        true_model=overridden(model, ability.true_model),
+        true_model=true_model,
         suite=ability.suite,
         shows=(DECISION, *[t for t in explanation.shows if t != DECISION]),
         on_demand=tuple(explanation.on_demand),
         acknowledgement=levels.get("acknowledgement", "no") == "yes",
         embodiment=levels.get("embodiment", "robot"),
         levels=dict(levels),
+    )
+
+
+def learning_spec(cfg: StudyConfig, level: str, true_model: ObservationModel) -> LearningSpec:
+    """The domain's learning spec for a ``learning`` level; pre-experience uses the true model."""
+    lc = learning_cfg(cfg, level)
+    params = tuple(
+        GridParameter(p.sensor, p.rate, tuple(fraction(v) for v in p.values)) for p in lc.matching.parameters
+    )
+    return LearningSpec(
+        mode=lc.mode,
+        model_based=ModelBasedSpec(**lc.model_based.model_dump()),
+        model_free=ModelFreeSpec(**lc.model_free.model_dump()),
+        matching=MatchingSpec(params, lc.matching.choose),
+        learn_compliance=lc.learn_compliance,
+        compliance_prior_weight=lc.compliance_prior_weight,
+        pre_experience=lc.pre_experience,
+        world_model=true_model,
     )
 
 

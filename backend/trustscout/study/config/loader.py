@@ -93,6 +93,10 @@ def parse_text(text: str, filename: str = "<config>") -> StudyConfig:
             issues.append(Issue(filename, loc, _line_for(lines, loc), _message(err)))
         raise ConfigError(issues) from None
     issues += [Issue(filename, loc, _line_for(lines, loc), msg) for loc, msg in references(cfg)]
+    if not issues:
+        from trustscout.study.validation import rendering_issues  # imports the robot factory
+
+        issues += [Issue(filename, loc, _line_for(lines, loc), msg) for loc, msg in rendering_issues(cfg)]
     if issues:
         raise ConfigError(issues)
     return cfg

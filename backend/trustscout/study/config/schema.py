@@ -12,11 +12,13 @@ from typing import Literal
 
 from pydantic import Field
 
+from trustscout.domain.explanation.learning_templates import LEARNING_TEMPLATES
 from trustscout.domain.explanation.templates import POMDP_TEMPLATES
 from trustscout.study.config.base import Frozen, Probability, Slug
 from trustscout.study.config.design import DesignCfg, enumerate_cells
 from trustscout.study.config.eligibility import EligibilityCfg
 from trustscout.study.config.flow import FlowCfg
+from trustscout.study.config.learning import LearningCfg, learning_levels, learning_references
 from trustscout.study.config.recruitment import (
     AssignmentCfg,
     BonusCfg,
@@ -68,6 +70,11 @@ class StudyConfig(Frozen):
     )
     town: TownCfg | None = None
     practice: MissionCfg | None = None
+    learning: dict[Slug, LearningCfg] = Field(
+        default_factory=dict,
+        description="Learning setups the 'learning' factor's levels name (none, model_based and "
+        "model_free exist with defaults).",
+    )
     practice_levels: dict[str, str] = Field(
         default_factory=dict,
         description="Factor levels of the practice robot, the same in every condition "
@@ -94,7 +101,7 @@ class StudyConfig(Frozen):
         raise KeyError(survey_id)
 
     def template_ids(self) -> set[str]:
-        return set(POMDP_TEMPLATES) | set(self.templates)
+        return set(POMDP_TEMPLATES) | set(LEARNING_TEMPLATES) | set(self.templates)
 
     def all_missions(self) -> list[MissionCfg]:
         return ([self.practice] if self.practice else []) + list(self.missions)
@@ -140,6 +147,7 @@ def references(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
                     )
     yield from _missions(cfg, threats)
     yield from _design(cfg)
+    yield from learning_references(cfg)
     yield from study_references(cfg)
 
 
@@ -205,6 +213,7 @@ def _design(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
         "explanation": tuple(cfg.explanation_sets),
         "acknowledgement": YES_NO,
         "embodiment": EMBODIMENTS,
+        "learning": learning_levels(cfg),
     }
     for part in ("between", "within"):
         for factor, levels in getattr(cfg.design, part).items():

@@ -1,0 +1,92 @@
+"""Config-load check: every explanation a condition shows renders for that condition's robot.
+
+For each condition and each real mission (within-subject factors can change the robot), a
+fresh robot assesses a sample building (every sensor at its default reading) and reports
+an outcome; each template the condition shows proactively or on demand, and the
+after-outcome texts, must render.  A combination that cannot be rendered — ``learned_update``
+for a robot that does not learn, ``matched_model`` for one that is not model-free — is an
+error naming the condition, at the field path of the design cell (explicit cells) or of the
+explanation set.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from trustscout.domain.explanation.learning_templates import renderable
+from trustscout.domain.explanation.render import TemplateProblem
+from trustscout.domain.robot import Robot
+from trustscout.domain.types import DomainError, Reading, SensorId
+from trustscout.study.config.design import enumerate_cells
+from trustscout.study.config.schema import Loc, StudyConfig
+from trustscout.study.robot_factory import robot_setup
+
+SAMPLE_BUILDING = "sample building"
+
+
+def rendering_issues(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
+    seen: set[tuple[Loc, str]] = set()
+    explicit = isinstance(cfg.design.cells, list)
+    cells = enumerate_cells(cfg.design)
+    missions = max(1, len(cfg.missions))
+    for cell in cells:
+        cell_loc: Loc | None = None
+        if explicit:
+            ids = [c.id or "-".join(c.levels[f] for f in cfg.design.between) for c in cfg.design.cells]  # type: ignore[union-attr]
+            base = cell.id.split("~", 1)[0]
+            cell_loc = ("design", "cells", ids.index(base)) if base in ids else ("design", "cells")
+        checked: set[tuple[tuple[str, str], ...]] = set()
+        for m_i in range(missions):
+            levels = cell.levels_for_mission(m_i)
+            key = tuple(sorted(levels.items()))
+            if key in checked:
+                continue
+            checked.add(key)
+            for issue in _cell_issues(cfg, cell.id, levels, cell_loc):
+                if issue not in seen:
+                    seen.add(issue)
+                    yield issue
+
+
+def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_loc: Loc | None) -> Iterator[tuple[Loc, str]]:
+    eid = levels.get("explanation", next(iter(cfg.explanation_sets)))
+    learning = levels.get("learning", "none")
+    try:
+        setup = robot_setup(cfg, levels)
+        robot = Robot.fresh(setup.spec, 0)
+    except TemplateProblem as exc:
+        yield ("templates", exc.template_id), str(exc)
+        return
+    except DomainError as exc:
+        yield ("learning", learning), f"condition {cell_id!r}: {exc}"
+        return
+    mode = setup.spec.mode
+    es = cfg.explanation_sets[eid]
+    bad = False
+    for part in ("shows", "on_demand"):
+        for j, tid in enumerate(getattr(es, part)):
+            if not renderable(tid, mode):
+                bad = True
+                yield cell_loc or ("explanation_sets", eid, part, j), (
+                    f"condition {cell_id!r}: explanation {tid!r} cannot be rendered for a robot "
+                    f"with learning {learning!r} (mode {mode})"
+                )
+    if bad:
+        return
+    readings: dict[SensorId, Reading] = {sid: s.default for sid, s in cfg.sensors.items()}
+    try:
+        a = robot.assess(readings, SAMPLE_BUILDING)
+        threat = next((t.id for t in cfg.threats if t.id != "none"), "none")
+        report = robot.report_outcome(a, threat, "no_gear")
+    except TemplateProblem as exc:
+        yield cell_loc or ("templates", exc.template_id), f"condition {cell_id!r}: {exc}"
+        return
+    except DomainError as exc:
+        yield ("learning", learning), f"condition {cell_id!r}: {exc}"
+        return
+    for part in ("shows", "on_demand"):
+        for j, tid in enumerate(getattr(es, part)):
+            if tid not in a.explanations and tid not in report.texts:
+                yield cell_loc or ("explanation_sets", eid, part, j), (
+                    f"condition {cell_id!r}: explanation {tid!r} did not render"
+                )
