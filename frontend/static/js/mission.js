@@ -36,7 +36,8 @@ function townMap(step, ctx, choose = null) {
     const name = b.name + (b.visited ? ` (${ctx.S.map_visited})` : b.current ? ` (${ctx.S.map_current})` : "");
     const art = h("img", { src: ctx.art(state ? `building-${state}` : "building"), alt: "" });
     const label = h("span", { class: "map-label" }, b.visited ? `✓ ${b.name}` : b.name);
-    const attrs = { class: `map-building${state ? " map-building-" + state : ""}`, style: { "--x": b.x, "--y": b.y },
+    const edge = b.x < 110 ? " map-building-west" : b.x > 890 ? " map-building-east" : "";
+    const attrs = { class: `map-building${state ? " map-building-" + state : ""}${edge}`, style: { "--x": b.x, "--y": b.y },
       "data-building": b.id };
     if (choose && !b.visited && !b.current) {
       return h("button", { ...attrs, type: "button", "aria-label": name, onclick: () => choose(b) }, art, label);
@@ -166,7 +167,7 @@ export function renderOutcome(step, ctx) {
   const practice = step.mission?.practice;
   const consequences = h("ul", { class: "outcome-consequences" },
     h("li", {}, h("img", { src: ctx.art("clock"), alt: "" }), fmt(ctx.S.outcome_minutes, { minutes: o.minutes ?? 0 })),
-    h("li", {}, h("img", { src: ctx.art(danger ? "injury" : "found-none"), alt: "" }),
+    h("li", {}, danger ? h("img", { src: ctx.art("injury"), alt: "" }) : h("span", { class: "symbol", "aria-hidden": "true" }, "✓"),
       danger ? ctx.S.outcome_injured : ctx.S.outcome_not_injured),
     danger && o.health ? h("li", {}, fmt(ctx.S.outcome_health, { health: o.health })) : null);
   const how = (a) => (a === "gear" ? ctx.S.with_gear : ctx.S.without_gear);

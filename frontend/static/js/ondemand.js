@@ -27,9 +27,11 @@ export function askPanel(step, ctx, answerArea) {
       try {
         const out = await ctx.api.ask(step.seq, q.id, at);
         asked.push(q.id);
-        pending.replaceWith(h("div", { class: "robot-answer", "data-answer": q.id },
+        const shown = h("div", { class: "robot-answer", "data-answer": q.id },
           h("p", { class: "robot-question" }, q.label),
-          h("p", {}, out.answer)));
+          h("p", {}, out.answer));
+        pending.replaceWith(shown);
+        shown.scrollIntoView({ block: "nearest" });
         button.setAttribute("aria-pressed", "true");
       } catch (err) {
         pending.replaceWith(ctx.error(err.message));
