@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from trustscout.domain.belief import posterior
+from trustscout.domain.canonical import digest
 from trustscout.domain.decision import decide
 from trustscout.domain.robot import Robot
 from trustscout.domain.sensors import ObservationModel
@@ -122,7 +123,8 @@ def learning_run(
     trajectory = []
     errors = window_errors = resets = 0
     explanations: dict[str, str] = {}
-    for b in draw_buildings(setup.spec.threats, setup.true_model, buildings, seed):
+    drawn = list(draw_buildings(setup.spec.threats, setup.true_model, buildings, seed))
+    for b in drawn:
         if cfg.carry_over == "fresh" and b.index > 0 and b.index % mission_length == 0:
             robot = Robot.fresh(setup.spec, robot_seed)
             resets += 1
@@ -148,6 +150,8 @@ def learning_run(
         "robot_seed": robot_seed,
         "teammate": teammate,
         "errors": errors,
+        #: Identifies the buildings drawn (threats and readings): depends on --seed only.
+        "world_digest": digest([[b.threat, b.readings] for b in drawn]),
         "believed_model": final["believed_model"],
         "true_model": model_json(setup.true_model),
         "q": final["q"],

@@ -1,0 +1,105 @@
+"""Every number a learning explanation prints is the robot's own number, rounded once."""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+import numpy as np
+from tests.domain.learning.learning_support import broken_camera, learning_spec
+from tests.support.models import frac_percent
+
+from trustscout.domain.explanation.learning_context import q_values
+from trustscout.domain.robot import Robot
+from trustscout.domain.world import sample_readings
+
+READ = {"camera": "false", "microphone": "suspicious", "nbc": "false"}
+KEY = "camera=false,microphone=suspicious,nbc=false"
+NUM = re.compile(r"\d+(?:\.\d+)?")
+
+
+def one_decimal(x: Fraction) -> str:
+    """Half up on the exact value, by hand."""
+    tenths = (x * 10 + Fraction(1, 2)) // 1
+    return f"{tenths // 10}.{tenths % 10}"
+
+
+def trained(mode: str, n: int = 80, **kw: object) -> tuple[Robot, list[tuple[str, dict[str, str]]]]:
+    robot = Robot.fresh(learning_spec(mode, **kw), 0)
+    rng = np.random.default_rng(8)
+    seen = []
+    threats = ("none", "armed", "nbc")
+    for i in range(n):
+        t = threats[int(rng.choice(3, p=[0.6, 0.2, 0.2]))]
+        r = sample_readings(broken_camera(), t, rng)
+        seen.append((t, r))
+        a = robot.assess(r, f"b{i}")
+        robot.report_outcome(a, t, a.recommendation)
+    return robot, seen
+
+
+def test_learned_update_states_the_learned_and_the_initial_miss_rates():
+    robot, _ = trained("model_based")
+    text = robot.assess(READ, "Bank").explanations["learned_update"]
+    miss = frac_percent(robot.model.p("camera", "armed", "false"))
+    assert f"My camera misses armed gunmen {miss}% of the time, up from 5% when we started." in text
+
+
+def test_q_ratio_is_the_ratio_of_expected_costs():
+    robot, _ = trained("model_free")
+    a = robot.assess(READ, "Bank")
+    q = robot.learning["q"][KEY]
+    cost = {k: Fraction(1) - Fraction(v) for k, v in q.items()}  # completion 1
+    better, worse = sorted(cost, key=lambda k: (cost[k], k != "gear"))
+    numbers = NUM.findall(a.explanations["Q"])
+    assert numbers == [one_decimal(cost[worse] / cost[better])]
+    assert a.explanations["Q"].startswith(f"I currently estimate that {'not ' if better == 'no_gear' else ''}wearing")
+
+
+def test_data_counts_are_the_experience():
+    robot, seen = trained("model_free")
+    key_of = lambda r: ",".join(f"{s}={r[s]}" for s in ("camera", "microphone", "nbc"))  # noqa: E731
+    n = sum(1 for _, r in seen if key_of(r) == KEY)
+    k = sum(1 for t, r in seen if key_of(r) == KEY and t != "none")
+    text = robot.assess(READ, "Bank").explanations["data"]
+    assert [int(x) for x in NUM.findall(text)] == [k, n]
+
+
+def test_matched_model_states_the_match_count_and_the_chosen_models_rates():
+    robot, _ = trained("model_free", n=40)
+    m = robot.matched().matches
+    text = robot.assess(READ, "Bank").explanations["matched_model"]
+    numbers = [int(x) for x in NUM.findall(text)]
+    assert numbers[:2] == [m.count, m.total]
+    chosen = dict(zip((p.name for p in m.table.problem.parameters), m.chosen, strict=True))
+    # "my camera misses … X% … false alarm Y%": miss = 1 − detection rate of the chosen model.
+    assert numbers[2:4] == [frac_percent(float(1 - chosen["camera.detect"])),
+                            frac_percent(float(chosen["camera.false_alarm"]))]
+
+
+def test_the_model_free_s_text_reads_the_matched_model():
+    robot, _ = trained("model_free", n=40)
+    model = robot.matched().model
+    from trustscout.domain.belief import posterior
+
+    post = posterior(robot.spec.threats.prior, model, READ)
+    a = robot.assess(READ, "Bank")
+    expected = frac_percent(post.belief["none"] if a.recommendation == "no_gear" else 1 - post.belief["none"])
+    assert a.explanations["S"].startswith(f"I am {expected}% confident")
+
+
+def test_the_learned_text_after_an_outcome_states_the_change():
+    robot = Robot.fresh(learning_spec("model_based"), 0)
+    a = robot.assess(READ, "Bank")
+    report = robot.report_outcome(a, "armed", "no_gear")
+    after = frac_percent(robot.model.p("camera", "armed", "false"))
+    assert f"my camera misses armed gunmen {after}% of the time (it was 5%)" in report.texts["learned"]
+    assert report.update is not None and report.update.believed_before["camera"]["armed"]["false"] == 0.05
+
+
+def test_q_ratio_handles_zero_equal_and_negative_costs():
+    assert q_values({"gear": -2.0, "no_gear": 1.0}, 1.0)["kind"] == "free"  # no gear costs 0
+    assert q_values({"gear": -2.0, "no_gear": -2.0}, 1.0)["kind"] == "equal"
+    neg = q_values({"gear": 3.0, "no_gear": 0.0}, 1.0)  # gear "costs" −2: a gain
+    assert neg["kind"] == "difference" and neg["better"] == "gear" and neg["difference"] == "3.0"
+    assert q_values({"gear": -2.0, "no_gear": -5.0}, 1.0)["ratio"] == "2.0"
