@@ -58,12 +58,12 @@ def _key(args: argparse.Namespace, database_url: str | None) -> AnswerKey | None
     return None
 
 
-def _conditions(database_url: str | None, records: list[SessionRecord]) -> dict[str, str]:
+def _conditions(database_url: str | None, slug: str, records: list[SessionRecord]) -> dict[str, str]:
     if not database_url or all(r.condition for r in records):
         return {}
     from trustscout.sim.lookup import conditions_by_label
 
-    return conditions_by_label(database_url, [r.label for r in records])
+    return conditions_by_label(database_url, slug, [r.label for r in records])
 
 
 def _check_study(url: str, slug: str) -> None:
@@ -116,7 +116,7 @@ def simulate(args: argparse.Namespace) -> int:
         )
         with tqdm(total=args.participants, unit="participant", file=sys.stderr, desc="simulating") as bar:
             records = run(spec, key=key, on_done=lambda _r: bar.update(1))
-        summary = summarise(records, _conditions(database_url, records))
+        summary = summarise(records, _conditions(database_url, args.study, records))
     finally:
         if server is not None:
             server.stop()

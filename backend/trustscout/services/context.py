@@ -8,7 +8,7 @@ from datetime import datetime, timedelta
 
 from sqlalchemy.orm import Session as Db
 
-from trustscout.services.configs import config_for
+from trustscout.services.configs import cached, config_for
 from trustscout.services.errors import NotFound
 from trustscout.store import repo
 from trustscout.store.base import aware, utcnow
@@ -50,8 +50,11 @@ class Ctx:
 
 
 def load(db: Db, sess: Session, now: datetime | None = None) -> Ctx:
-    v = repo.version(db, sess.study_version_id)
-    cfg, plan = config_for(v.content_hash, v.config_json)
+    hit = cached(repo.version_hash(db, sess.study_version_id))  # skip decoding config_json
+    if hit is None:
+        v = repo.version(db, sess.study_version_id)
+        hit = config_for(v.content_hash, lambda: v.config_json)
+    cfg, plan = hit
     cell = None
     if sess.condition_id is not None:
         cond = db.get(Condition, sess.condition_id)

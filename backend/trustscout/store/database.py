@@ -8,8 +8,9 @@ pre-ping, so a dropped connection is replaced instead of failing the next reques
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -70,12 +71,17 @@ class Database:
         self.url = normalise_url(url)
         self.engine = make_engine(self.url, **engine_kwargs)
         self.dialect = self.engine.dialect.name
-        self._writer = sessionmaker(self.engine, expire_on_commit=False)
+        # No autoflush: services flush explicitly where a later query needs new rows, so a
+        # request writes each changed row once, at commit.
+        self._writer = sessionmaker(self.engine, expire_on_commit=False, autoflush=False)
         reader_engine = (
             self.engine.execution_options(sqlite_deferred=True)
             if self.dialect == "sqlite" else self.engine
         )
-        self._reader = sessionmaker(reader_engine, expire_on_commit=False)
+        self._reader = sessionmaker(reader_engine, expire_on_commit=False, autoflush=False)
+        self._write_lock: AbstractContextManager[object] = (
+            threading.RLock() if self.dialect == "sqlite" else nullcontext()
+        )
 
     @property
     def is_sqlite(self) -> bool:
@@ -83,7 +89,10 @@ class Database:
 
     @contextmanager
     def write(self) -> Iterator[Session]:
-        with self._writer() as s, s.begin():
+        # SQLite has one writer at a time.  Threads of this process queue on a lock rather
+        # than in SQLite's busy handler, which sleeps in growing steps and made the p99 of a
+        # loaded server 10× its median; other processes still meet the busy timeout.
+        with self._write_lock, self._writer() as s, s.begin():
             yield s
 
     @contextmanager

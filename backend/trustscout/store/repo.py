@@ -38,6 +38,11 @@ def version(db: Db, version_id: int) -> StudyVersion:
     return v
 
 
+def version_hash(db: Db, version_id: int) -> str | None:
+    """Only the content hash: cheap, so a parsed config can be taken from the cache."""
+    return db.scalar(select(StudyVersion.content_hash).where(StudyVersion.id == version_id))
+
+
 def versions(db: Db, study_id: int) -> list[StudyVersion]:
     return list(db.scalars(select(StudyVersion).where(StudyVersion.study_id == study_id)
                            .order_by(StudyVersion.number)))
