@@ -61,7 +61,7 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
         raise NotFound(f"no active study {slug!r}")
     repo.lock_study(db, study.id)
     version = repo.version(db, study.active_version_id)
-    cfg, _plan = config_for(version.content_hash, version.config_json)
+    cfg, _plan = config_for(version.content_hash, lambda: version.config_json)
     now = utcnow()
     ident = external_identity(cfg, params, relaxed=test or simulated)
     if ident is not None:

@@ -120,7 +120,7 @@ def public_info(db: Database, slug: str) -> dict[str, Any]:
         if study is None or study.status != "active" or study.active_version_id is None:
             raise NotFound(f"no active study {slug!r}")
         v = repo.version(s, study.active_version_id)
-        cfg, _ = config_for(v.content_hash, v.config_json)
+        cfg, _ = config_for(v.content_hash, lambda: v.config_json)
         ms = cfg.eligibility.min_screen
         return {"slug": slug, "title": cfg.title, "language": cfg.language,
                 "min_screen": ms.model_dump() if ms else None, "accepting": True}

@@ -38,8 +38,9 @@ class StudyVersion(Base):
     number: Mapped[int] = mapped_column(Integer)
     #: SHA-256 of the canonical JSON of the parsed config (formatting-insensitive).
     content_hash: Mapped[str] = mapped_column(String(64))
-    config_text: Mapped[str] = mapped_column(Text)
-    config_json: Mapped[dict[str, Any]]
+    # Loaded only when asked for: a request needs the hash, the parsed config is cached.
+    config_text: Mapped[str] = mapped_column(Text, deferred=True)
+    config_json: Mapped[dict[str, Any]] = mapped_column(deferred=True)
     source: Mapped[str] = mapped_column(String(500), default="")
     world_seed: Mapped[int]
     created_at: Mapped[datetime] = mapped_column(default=utcnow)

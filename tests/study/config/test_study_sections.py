@@ -1,0 +1,71 @@
+"""The study-wide config sections: texts with variants, surveys, placements, quiz, recruitment."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.conftest import CONFIGS
+from trustscout.study.config import ConfigError, load_file, parse_text
+
+DEMO_TEXT = (CONFIGS / "demo.yaml").read_text("utf-8")
+
+
+def _issues(text: str) -> list[str]:
+    with pytest.raises(ConfigError) as err:
+        parse_text(text, "demo.yaml")
+    return [str(i) for i in err.value.issues]
+
+
+def _line_of(text: str, needle: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+def test_the_demo_study_is_valid_and_short() -> None:
+    cfg = load_file(CONFIGS / "demo.yaml")
+    assert cfg.slug == "demo" and len(cfg.missions) == 2
+    assert [m.generate.buildings for m in cfg.missions] == [6, 6]  # type: ignore[union-attr]
+    assert cfg.practice is not None and cfg.town is not None and len(cfg.town.places) == 19
+    wary = next(i for i in cfg.survey("trust").items if i.id == "trust_wary")
+    assert wary.reverse
+
+
+def test_instructions_differ_by_condition_through_variants() -> None:
+    cfg = load_file(CONFIGS / "demo.yaml")
+    plain = cfg.texts.for_cell("instructions", {"explanation": "decision_only"})
+    told = cfg.texts.for_cell("instructions", {"explanation": "transparent"})
+    assert "ask it questions" in told and "ask it questions" not in plain
+    assert cfg.texts.for_cell("debrief", {"explanation": "transparent"}) == cfg.texts.debrief
+
+
+def test_a_placement_naming_an_unknown_survey_is_reported_at_its_line() -> None:
+    text = DEMO_TEXT.replace("post: [understanding]", "post: [understandin]")
+    issues = _issues(text)
+    assert issues == [f"demo.yaml:{_line_of(text, 'post: [understandin]')}: placements.post.0: "
+                      "unknown survey 'understandin'; surveys: demographics, trust, workload, probe, understanding"]
+
+
+def test_a_variant_for_an_unknown_factor_level_is_reported() -> None:
+    text = DEMO_TEXT.replace("- when: {explanation: transparent}", "- when: {explanation: opaque}")
+    assert _issues(text) == [
+        f"demo.yaml:{_line_of(text, 'explanation: opaque')}: texts.variants.0.when.explanation: "
+        "explanation has no level 'opaque'; levels: decision_only, transparent"]
+
+
+def test_a_likert_item_without_points_is_reported_at_the_item() -> None:
+    text = DEMO_TEXT.replace("type: likert, points: 5,", "type: likert,")
+    issues = _issues(text)
+    assert len(issues) == 1 and "surveys.0.items.1" in issues[0]
+    assert "a likert item needs 'points'" in issues[0]
+
+
+def test_a_quiz_answer_that_is_not_an_option_is_an_error() -> None:
+    text = DEMO_TEXT.replace("correct: You", "correct: Me")
+    assert any("quiz.questions.1" in i and "correct answer 'Me' is not one of the options" in i
+               for i in _issues(text))
+
+
+def test_outcome_codes_default_sensibly() -> None:
+    cfg = load_file(CONFIGS / "demo.yaml")
+    assert cfg.recruitment.outcome("declined").code == "DEMO-SCREEN"
+    assert cfg.recruitment.outcome("failed_checks").code == "DEMO-FAIL"
+    assert cfg.recruitment.outcome("expired").code == "DEMO-EXPIRED"
