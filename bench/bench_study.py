@@ -16,9 +16,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.timing import machine, summary  # noqa: E402
 from tests.support.databases import fresh_database, load_config  # noqa: E402
 from tests.support.driver import survey_answers  # noqa: E402
+
+from bench.timing import machine, summary  # noqa: E402
 from trustscout.services import participant as flow  # noqa: E402
 from trustscout.store.database import Database  # noqa: E402
 

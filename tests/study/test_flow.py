@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-
 from tests.conftest import CONFIGS
+
 from trustscout.study.config import load_file
 from trustscout.study.flow import TABLE, TERMINAL, IllegalStep, Phase, Plan, Position, fire, start
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from tests.conftest import CONFIGS
+
 from trustscout.study.config import ConfigError, load_file, parse_text
 
 DEMO_TEXT = (CONFIGS / "demo.yaml").read_text("utf-8")
