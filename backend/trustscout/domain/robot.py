@@ -14,7 +14,7 @@ initialisation — its POMDP-style explanations read the model that policy match
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -92,6 +92,42 @@ class OutcomeReport:
     texts: Mapping[str, str]
     #: What the building taught a learning robot (None for learning ``none``).
     update: LearningUpdate | None = None
+
+
+class Texts(Mapping[str, str]):
+    """Explanation texts rendered on first access (then kept): a participant sees a few of
+    the twenty or so templates, so rendering all of them every building is wasted work.
+    ``dict(texts)`` renders them all; a template that fails raises ``TemplateProblem``."""
+
+    def __init__(self, explainer: Explainer, ids: tuple[str, ...], context: Mapping[str, Any]) -> None:
+        self._explainer, self._ids, self._context = explainer, ids, context
+        self._done: dict[str, str] = {}
+
+    def __getitem__(self, key: str) -> str:
+        hit = self._done.get(key)
+        if hit is None:
+            if key not in self._ids:
+                raise KeyError(key)
+            hit = self._explainer.render_all((key,), self._context)[key]
+            self._done[key] = hit
+        return hit
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._ids)
+
+    def __len__(self) -> int:
+        return len(self._ids)
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._ids
+
+    def __repr__(self) -> str:
+        return f"Texts({dict(self)!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Mapping) and dict(self) == dict(other)
+
+    __hash__ = None  # type: ignore[assignment]
 
 
 def robot_correct(recommendation: Action, threat: ThreatId) -> bool:
@@ -249,7 +285,7 @@ class Robot:
         ids = tuple(
             t for t in self.spec.explainer.ids() if t not in AFTER_OUTCOME and renderable(t, mode)
         )
-        texts = self.spec.explainer.render_all(ids, context)
+        texts = Texts(self.spec.explainer, ids, context)
         model: dict[str, Any] = {"believed": reasoning.to_json(), "compliance": self._state["compliance"]}
         if mode == MODEL_FREE:
             model["q"] = dict(decision.values)

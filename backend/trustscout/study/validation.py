@@ -86,7 +86,12 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
         return
     for part in ("shows", "on_demand"):
         for j, tid in enumerate(getattr(es, part)):
+            loc = cell_loc or ("explanation_sets", eid, part, j)
             if tid not in a.explanations and tid not in report.texts:
-                yield cell_loc or ("explanation_sets", eid, part, j), (
-                    f"condition {cell_id!r}: explanation {tid!r} did not render"
-                )
+                yield loc, f"condition {cell_id!r}: explanation {tid!r} did not render"
+                continue
+            try:
+                if tid in a.explanations:
+                    a.explanations[tid]  # renders it (texts render on first access)
+            except TemplateProblem as exc:
+                yield loc, f"condition {cell_id!r}: {exc}"

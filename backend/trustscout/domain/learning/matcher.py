@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 from trustscout.domain.explanation.context import sensor_reliability
 from trustscout.domain.learning import experience
 from trustscout.domain.learning.grid import MatchingProblem, default_parameters, problem_for
-from trustscout.domain.learning.policy_matching import MOST_LIKELY, Matches, code_table
+from trustscout.domain.learning.policy_matching import MOST_LIKELY, CodeTable, Matches, code_table
 from trustscout.domain.sensors import ObservationModel
 from trustscout.domain.types import GEAR, Action
 
@@ -28,21 +29,36 @@ class Matched:
     reliability: list[dict[str, Any]]
 
 
-_PROBLEMS: dict[int, tuple[Any, MatchingProblem, tuple[tuple[tuple[str, str], ...], ...]]] = {}
+@dataclass
+class _PerSpec:
+    spec: Any
+    problem: MatchingProblem
+    combos: tuple[tuple[tuple[str, str], ...], ...]
+    table: CodeTable | None = None
+    #: Chosen parameter values → (candidate model, its reliability), built once each.
+    models: dict[tuple[Fraction, ...], tuple[ObservationModel, list[dict[str, Any]]]] = field(default_factory=dict)
 
 
-def problem_of(spec: Any) -> tuple[MatchingProblem, tuple[tuple[tuple[str, str], ...], ...]]:
-    """The matching problem of a ``RobotSpec`` (memoised per spec object)."""
+_PROBLEMS: dict[int, _PerSpec] = {}
+
+
+def _per_spec(spec: Any) -> _PerSpec:
     hit = _PROBLEMS.get(id(spec))
-    if hit is None or hit[0] is not spec:
+    if hit is None or hit.spec is not spec:
         params = spec.learning_spec.matching.parameters or default_parameters(spec.believed.sensors)
         problem = problem_for(spec.believed, spec.threats, spec.reward, params)
         combos = tuple(tuple(c.items()) for c in spec.believed.combinations())
         if len(_PROBLEMS) > 1024:
             _PROBLEMS.clear()
-        hit = (spec, problem, combos)
+        hit = _PerSpec(spec, problem, combos)
         _PROBLEMS[id(spec)] = hit
-    return hit[1], hit[2]
+    return hit
+
+
+def problem_of(spec: Any) -> tuple[MatchingProblem, tuple[tuple[tuple[str, str], ...], ...]]:
+    """The matching problem of a ``RobotSpec`` (memoised per spec object)."""
+    hit = _per_spec(spec)
+    return hit.problem, hit.combos
 
 
 def target_code(keys: tuple[str, ...], policy: Mapping[str, Action | None]) -> int:
@@ -69,10 +85,16 @@ def likelihood_scores(problem: MatchingProblem, data: Mapping[str, Any] | None) 
 
 
 def match_policy(spec: Any, policy: Mapping[str, Action | None], learning: Mapping[str, Any]) -> Matched:
-    problem, combos = problem_of(spec)
-    table = code_table(problem, combos)
+    per = _per_spec(spec)
+    if per.table is None:
+        per.table = code_table(per.problem, per.combos)
+    table, problem = per.table, per.problem
     rule = spec.learning_spec.matching.choose
     scores = likelihood_scores(problem, learning.get("experience")) if rule == MOST_LIKELY else None
     m = table.query(target_code(table.combos, policy), rule, scores)
-    model = problem.model(m.chosen, spec.believed.sensors)
-    return Matched(m, model, sensor_reliability(model, spec.threats))
+    hit = per.models.get(m.chosen)
+    if hit is None:
+        model = problem.model(m.chosen, spec.believed.sensors)
+        hit = (model, sensor_reliability(model, spec.threats))
+        per.models[m.chosen] = hit
+    return Matched(m, hit[0], hit[1])
