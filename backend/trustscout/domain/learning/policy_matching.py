@@ -281,9 +281,7 @@ def precompute(problem: MatchingProblem, combos: Sequence[Mapping[SensorId, Read
         raise DomainError("the grid's rates, priors and rewards need more than 64-bit exact "
                           "arithmetic; use rates with fewer decimals")
     c = len(combos)
-    # Code in the low bits, mask in the high bits of one word: grouping needs no repacking.
-    dtype = np.uint16 if c <= 8 else (np.uint32 if c <= 16 else np.uint64)
-    high = 8 if c <= 8 else c
+    dtype = np.uint8 if c <= 8 else (np.uint16 if c <= 16 else np.uint32)
     first = _terms_for(problem, combos[0], numerators, weights, prior)
     shared, xo, yo, xs = _layout(first, sizes)
     layout = shared + xo + yo
@@ -291,7 +289,9 @@ def precompute(problem: MatchingProblem, combos: Sequence[Mapping[SensorId, Read
     x_size = int(np.prod([sizes[a] for a in xo], dtype=np.int64))
     y_size = int(np.prod([sizes[a] for a in yo], dtype=np.int64))
     code = np.zeros((s_size, x_size, y_size), dtype=dtype)
+    mask = np.zeros_like(code)
     bit = np.empty(code.shape, dtype=bool)
+    zero = np.empty(code.shape, dtype=bool)
     buf = np.empty_like(code)
     for k, combo in enumerate(combos):
         terms = _terms_for(problem, combo, numerators, weights, prior)
@@ -303,13 +303,20 @@ def precompute(problem: MatchingProblem, combos: Sequence[Mapping[SensorId, Read
         yv, yz = yv.reshape(s_size, 1, y_size), yz.reshape(s_size, 1, y_size)
         np.greater_equal(xv, -yv, out=bit)
         if xz.any() and yz.any():
-            z = xz & yz
-            bit &= ~z
-            np.multiply(np.broadcast_to(z, code.shape).view(np.uint8), dtype(1 << (high + k)), out=buf, casting="unsafe")
-            code |= buf
-        np.multiply(bit.view(np.uint8), dtype(1 << k), out=buf, casting="unsafe")
+            np.logical_and(xz, yz, out=zero)
+            np.greater(bit, zero, out=bit)  # a don't-care combination reads 0, never a guess
+            np.left_shift(zero.view(np.uint8), k, out=buf, dtype=dtype, casting="unsafe")
+            mask |= buf
+        np.left_shift(bit.view(np.uint8), k, out=buf, dtype=dtype, casting="unsafe")
         code |= buf
-    gid, codes, masks, counts = _groups(code.ravel(), c, high)
+    if c <= 8:
+        key = code.ravel().astype(np.uint16)
+        key |= mask.ravel().astype(np.uint16) << np.uint16(8)
+        high = 8
+    else:
+        key = code.ravel().astype(np.int64) | (mask.ravel().astype(np.int64) << c)
+        high = c
+    gid, codes, masks, counts = _groups(key, c, high)
     shape = tuple(sizes[a] for a in layout)
     presence = _presence(gid, len(counts), shape, layout, len(params))
     n_s, n_x = len(shared), len(xo)
