@@ -309,6 +309,7 @@ def precompute(problem: MatchingProblem, combos: Sequence[Mapping[SensorId, Read
             mask |= buf
         np.left_shift(bit.view(np.uint8), k, out=buf, dtype=dtype, casting="unsafe")
         code |= buf
+    key: npt.NDArray[Any]
     if c <= 8:
         key = code.ravel().astype(np.uint16)
         key |= mask.ravel().astype(np.uint16) << np.uint16(8)
