@@ -61,6 +61,7 @@ async def run_bots(
     think: Callable[[random.Random], Think] | None = None,
     arrivals: Sequence[float] | None = None,
     on_done: Callable[[SessionRecord], None] | None = None,
+    transport: httpx.AsyncBaseTransport | None = None,
 ) -> list[SessionRecord]:
     """Play ``spec.participants`` sessions; records in participant order."""
     run_id = spec.run_id or secrets.token_hex(4)
@@ -69,7 +70,9 @@ async def run_bots(
     timeout = httpx.Timeout(30.0, connect=5.0)
     loop = asyncio.get_running_loop()
     start = loop.time()
-    async with httpx.AsyncClient(base_url=spec.url, limits=limits, timeout=timeout) as client:
+    async with httpx.AsyncClient(
+        base_url=spec.url, limits=limits, timeout=timeout, transport=transport
+    ) as client:
 
         async def one(i: int) -> SessionRecord:
             if arrivals is not None:
