@@ -18,7 +18,8 @@ def main() -> None:
     setup = robot_setup(cfg, {"ability": "good", "explanation": "sensors_benevolence"})
     robot = Robot.fresh(setup.spec, 0)
     robot.assess(READINGS, "City Office")  # policy tree cached after the first call
-    samples = repeat(lambda: robot.assess(READINGS, "City Office"), 5000)
+    # Texts render on first access: ``dict`` renders every one, as this step promises.
+    samples = repeat(lambda: dict(robot.assess(READINGS, "City Office").explanations), 5000)
     ids = len(robot.assess(READINGS, "City Office").explanations)
     print(f"robot step (belief + decision + {ids} explanations rendered): {summary(samples)}")
     print(f"machine: {machine()}")
