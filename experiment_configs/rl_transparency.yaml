@@ -138,7 +138,7 @@ learning:
     matching:
       choose: closest_to_prior
       # Candidate models for the POMDP explanations of the model-free robot: the camera's and
-      # the microphone's rates on tenths, the NBC sensor's on fifths (4.4 × 10^5 models;
+      # the microphone's rates on tenths, the NBC sensor's on fifths (5.3 × 10^5 models;
       # the 3-valued microphone keeps its nobody : friendly split).
       parameters:
         - {sensor: camera, rate: detect}
