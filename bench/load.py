@@ -12,6 +12,9 @@ The bots run in this process (asyncio, one ``httpx.AsyncClient``), the server in
 (``trustscout serve``), both on the same machine: the figures include the load generator's
 share of the two cores.  Results go to stdout as Markdown and to ``var/bench/load.json``.
 
+(c) faults at full size — the SIGKILL-and-restart test with 100 bots
+    (``tests/integration/test_faults_restart.py``; CI runs it with 20).
+
 ``--quick`` shrinks everything for a smoke run; ``--db sqlite|postgres`` picks one database.
 """
 
@@ -201,6 +204,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--no-wave", action="store_true")
     p.add_argument("--no-saturation", action="store_true")
+    p.add_argument("--no-faults", action="store_true", help="Skip the 100-bot SIGKILL run.")
     p.add_argument("--quick", action="store_true", help="A small smoke run.")
     args = p.parse_args(argv)
     if args.quick:
@@ -214,6 +218,14 @@ def main(argv: list[str] | None = None) -> int:
     (out / f"load{suffix}.json").write_text(json.dumps({"machine": machine(), "results": results}, indent=2))
     print(markdown(results, args.workers))
     bad = [r for r in results if r.get("wave", {}).get("errors") or r.get("wave", {}).get("failed")]
+    if not (args.no_faults or args.quick):
+        print("faults: SIGKILL mid-run with 100 bots, then restart", file=sys.stderr)
+        env = {**os.environ, "TRUSTSCOUT_FAULT_BOTS": "100"}
+        test = str(ROOT / "tests" / "integration" / "test_faults_restart.py")
+        done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", test],
+                              env=env, cwd=ROOT)
+        print(f"\nfaults (100 bots, SIGKILL + restart): {'passed' if done.returncode == 0 else 'FAILED'}")
+        bad += [{"faults": done.returncode}] if done.returncode else []
     return 1 if bad else 0
 
 

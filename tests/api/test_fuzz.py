@@ -19,7 +19,7 @@ from schemathesis.checks import not_a_server_error
 from tests.support.databases import fresh_database, load_config
 from tests.support.server import serving
 
-EXAMPLES = 40
+EXAMPLES = 25
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """SIGKILL a single-process server in the middle of a bot run, start it again: nothing is lost.
 
-CI runs 25 bots; ``make bench-load`` runs the full 100 (``TRUSTSCOUT_FAULT_BOTS``).
+CI runs 20 bots; ``make bench-load`` runs the full 100 (``TRUSTSCOUT_FAULT_BOTS``).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from trustscout.sim.driver import RunSpec, run_bots
 from trustscout.sim.server import LocalServer
 from trustscout.study.config import load_file
 
-BOTS = int(os.environ.get("TRUSTSCOUT_FAULT_BOTS", "25"))
+BOTS = int(os.environ.get("TRUSTSCOUT_FAULT_BOTS", "20"))
 
 
 def _count(url: str) -> int:

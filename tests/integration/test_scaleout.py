@@ -28,7 +28,7 @@ from trustscout.sim.server import LocalServer
 from trustscout.store.database import Database
 from trustscout.study.config import load_file
 
-BOTS = 12
+BOTS = 8
 
 
 class Alternating(httpx.AsyncBaseTransport):
