@@ -1,6 +1,7 @@
 """Every table, importable from one place (Alembic's target metadata)."""
 
 from trustscout.store.base import Base
+from trustscout.store.models_console import ResearcherSession
 from trustscout.store.models_data import (
     Encounter,
     Event,
@@ -22,6 +23,6 @@ from trustscout.store.models_study import AuditLog, Condition, Researcher, Study
 
 __all__ = [
     "Assignment", "AuditLog", "Base", "Condition", "Consent", "Encounter", "Event", "Identity",
-    "LearningUpdate", "MissionRun", "Participant", "Question", "Researcher", "Session",
+    "LearningUpdate", "MissionRun", "Participant", "Question", "Researcher", "ResearcherSession", "Session",
     "SessionToken", "Step", "Study", "StudyVersion", "SurveyResponse",
 ]

@@ -1,0 +1,379 @@
+"""Row generators: raw database rows (from ``store.export_reads``) to archive rows.
+
+Each generator streams; the per-participant ones merge several streams that are all
+ordered by session id (sessions, encounters, answers, submission times), holding one
+participant's rows at a time.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from sqlalchemy.orm import Session as DbSession
+
+from trustscout.export import exclusions
+from trustscout.export.dims import Dims, occasion_of, scale_of, scored
+from trustscout.export.measures import Tally, keyed, scale_score
+from trustscout.export.tables import PER_MISSION
+from trustscout.export.writers import RawJSON
+from trustscout.store import export_reads as reads
+from trustscout.study.config.schema import StudyConfig
+from trustscout.study.config.surveys import ItemCfg, SurveyCfg
+
+REMOVED = "[removed]"
+MIN_SCRUB_LEN = 4
+
+
+def scrub(value: Any, ids: set[str]) -> Any:
+    """Replace every recruitment id string inside ``value`` (recursively) by ``[removed]``."""
+    if not ids:
+        return value
+    if isinstance(value, str):
+        for ident in ids:
+            if len(ident) >= MIN_SCRUB_LEN and ident in value:
+                value = value.replace(ident, REMOVED)
+        return value
+    if isinstance(value, dict):
+        return {scrub(k, ids): scrub(v, ids) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [scrub(v, ids) for v in value]
+    return value
+
+
+def joined(values: Iterable[Any] | None) -> str | None:
+    return None if values is None else "|".join(str(v) for v in values)
+
+
+def grouped(stream: Iterator[dict[str, Any]], key: str = "session_id") -> Iterator[tuple[int, list[dict[str, Any]]]]:
+    current: int | None = None
+    bucket: list[dict[str, Any]] = []
+    for row in stream:
+        if row[key] != current:
+            if current is not None:
+                yield current, bucket
+            current, bucket = row[key], []
+        bucket.append(row)
+    if current is not None:
+        yield current, bucket
+
+
+class Aligned:
+    """Hands out a grouped stream's rows for session ids asked for in ascending order."""
+
+    def __init__(self, stream: Iterator[dict[str, Any]]) -> None:
+        self._groups = grouped(stream)
+        self._head: tuple[int, list[dict[str, Any]]] | None = next(self._groups, None)
+
+    def take(self, session_id: int) -> list[dict[str, Any]]:
+        while self._head is not None and self._head[0] < session_id:
+            self._head = next(self._groups, None)
+        if self._head is not None and self._head[0] == session_id:
+            rows = self._head[1]
+            self._head = next(self._groups, None)
+            return rows
+        return []
+
+
+@dataclass(frozen=True)
+class ItemInfo:
+    survey: SurveyCfg
+    item: ItemCfg | None
+
+
+class Context:
+    """What every generator shares: the study's configs, dimensions, scope and scrub lists."""
+
+    def __init__(self, s: DbSession, study_id: int, slug: str, scope: reads.Scope) -> None:
+        from trustscout.services.configs import config_for
+
+        self.s, self.scope = s, scope
+        vers = reads.versions(s, study_id)
+        self.configs: dict[int, StudyConfig] = {
+            v.id: config_for(v.content_hash, lambda v=v: v.config_json)[0] for v in vers
+        }
+        self.dims = Dims.from_configs(slug, self.configs)
+        self.ids = reads.identifiers(s, scope)
+        index = reads.session_index(s, scope)
+        self.version_of: dict[int, int] = {sid: vid for sid, (vid, _) in index.items()}
+        self._items: dict[tuple[int, str, str], ItemInfo | None] = {}
+
+    def config(self, session_id: int) -> StudyConfig | None:
+        vid = self.version_of.get(session_id)
+        return self.configs.get(vid) if vid is not None else None
+
+    def item(self, session_id: int, survey_id: str, item_id: str) -> ItemInfo | None:
+        vid = self.version_of.get(session_id, -1)
+        key = (vid, survey_id, item_id)
+        if key not in self._items:
+            cfg = self.configs.get(vid)
+            found: ItemInfo | None = None
+            if cfg is not None:
+                try:
+                    survey = cfg.survey(survey_id)
+                    found = ItemInfo(survey, next((i for i in survey.items if i.id == item_id), None))
+                except KeyError:
+                    found = None
+            self._items[key] = found
+        return self._items[key]
+
+    def sessions(self) -> Iterator[dict[str, Any]]:
+        return reads.sessions(self.s, self.scope)
+
+
+# -- per-row tables ------------------------------------------------------------------------
+
+
+def encounter_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    d = ctx.dims
+    for e in reads.encounters(ctx.s, ctx.scope):
+        cfg = ctx.config(e["session_id"])
+        missions = cfg.all_missions() if cfg else []
+        mi = e["mission_index"]
+        row = {k: e.get(k) for k in (
+            "participant_code", "trial_index", "mission_index", "within_index", "practice",
+            "building_index", "building_id", "building_name", "route_reason", "travel_minutes",
+            "recommendation", "tie", "shown_text", "word_count", "state_digest",
+            "assessment_digest", "presented_at", "prediction", "choice", "chosen_at",
+            "client_rendered_at", "client_chosen_at", "response_ms", "server_response_ms",
+            "threat", "hostage", "injured", "minutes", "health_lost", "reward_total",
+            "robot_correct", "followed", "participant_correct", "state_digest_after",
+            "outcome_viewed_ms",
+        )}
+        for raw in ("reward", "components", "model"):
+            if e[raw] is not None:
+                e[raw] = RawJSON(e[raw])
+        row["reward"] = e["reward"]
+        row["mission_id"] = missions[mi].id if 0 <= mi < len(missions) else None
+        readings = e.get("readings") or {}
+        belief = e.get("belief") or {}
+        values = e.get("values") or {}
+        for s_id in d.sensors:
+            row[f"reading_{s_id}"] = readings.get(s_id)
+        for t in d.threats:
+            row[f"belief_{t}"] = belief.get(t)
+        row["value_gear"] = values.get("gear")
+        row["value_no_gear"] = values.get("no_gear")
+        row["value_components"] = e.get("components")
+        row["robot_model"] = e.get("model")
+        row["shown_ids"] = joined(e.get("shown_ids"))
+        viewport = e.get("viewport") or {}
+        row["viewport_width"] = viewport.get("width")
+        row["viewport_height"] = viewport.get("height")
+        row["questions_asked"] = joined(e.get("questions"))
+        row["after_ids"] = joined(e.get("after_ids"))
+        after = e.get("after_texts")
+        row["after_text"] = None if after is None else " ".join(t for t in after if t)
+        yield row
+
+
+def _raw_value(value: Any) -> Any:
+    if isinstance(value, list | dict):
+        return json.dumps(value, ensure_ascii=False)
+    return value
+
+
+def survey_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for r in reads.survey_responses(ctx.s, ctx.scope):
+        sid = r["session_id"]
+        info = ctx.item(sid, r["survey_id"], r["item_id"])
+        item = info.item if info else None
+        value = scrub(r.get("value"), ctx.ids.get(sid, set()))
+        kv = None
+        if item is not None and item.type in ("likert", "slider", "tlx", "numeric") and isinstance(value, int | float) and not isinstance(value, bool):
+            lo, hi = item.bounds()
+            kv = keyed(float(value), r["reverse"], lo, hi)
+        yield {
+            "participant_code": r["participant_code"], "seq": r["seq"], "survey_id": r["survey_id"],
+            "placement": r["placement"], "mission_index": r["mission_index"],
+            "after_trial": r["after_trial"], "item_id": r["item_id"], "item_type": r["item_type"],
+            "shown_position": r["shown_position"], "value": _raw_value(value),
+            "reverse_keyed": r["reverse"], "keyed_value": kv, "subscale": r["subscale"],
+            "attention_check": bool(item is not None and item.attention is not None),
+            "manipulation_check": bool(item is not None and item.manipulation_check),
+            "check_passed": r["check_passed"], "robot_believed": r["robot_believed"],
+            "true_value": r["true_value"], "answered_at": r["created_at"],
+        }
+
+
+def occasion_scales(ctx: Context, answers: list[dict[str, Any]]) -> Iterator[dict[str, Any]]:
+    """Scale scores of one participant's answers, one row per (survey occasion, scale)."""
+    by_seq: dict[int, list[dict[str, Any]]] = {}
+    for a in answers:
+        by_seq.setdefault(a["seq"], []).append(a)
+    for seq, rows in by_seq.items():
+        first = rows[0]
+        info = ctx.item(first["session_id"], first["survey_id"], first["item_id"])
+        if info is None:
+            continue
+        survey = info.survey
+        answered = {a["item_id"]: a for a in rows}
+        scales: dict[str, tuple[int, list[float]]] = {}
+        for item in survey.items:
+            if not scored(item):
+                continue
+            n, vals = scales.get(scale_of(survey, item), (0, []))
+            a = answered.get(item.id)
+            v = a.get("value") if a else None
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                lo, hi = item.bounds()
+                vals.append(keyed(float(v), item.reverse, lo, hi))
+            scales[scale_of(survey, item)] = (n + 1, vals)
+        for scale, (n, vals) in scales.items():
+            yield {
+                "participant_code": first["participant_code"], "session_id": first["session_id"],
+                "seq": seq, "survey_id": survey.id, "placement": first["placement"],
+                "mission_index": first["mission_index"], "after_trial": first["after_trial"],
+                "scale": scale, "scoring": survey.scoring, "n_items": n,
+                "n_answered": len(vals), "score": scale_score(vals, survey.scoring),
+            }
+
+
+def scale_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for _sid, answers in grouped(reads.survey_responses(ctx.s, ctx.scope)):
+        yield from occasion_scales(ctx, [a for a in answers if a["placement"] not in ("eligibility", "quiz")])
+
+
+def event_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for e in reads.events(ctx.s, ctx.scope):
+        yield {
+            "participant_code": e["participant_code"], "step_seq": e["step_seq"], "type": e["type"],
+            "client_at": e["client_at"], "received_at": e["received_at"],
+            "data": scrub(e.get("data") or {}, ctx.ids.get(e["session_id"], set())),
+        }
+
+
+def learning_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for u in reads.learning_updates(ctx.s, ctx.scope):
+        yield {
+            "participant_code": u["participant_code"], "trial_index": u["trial_index"],
+            "mission_index": u["mission_index"], "update": u["data"], "created_at": u["created_at"],
+        }
+
+
+def question_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for q in reads.questions(ctx.s, ctx.scope):
+        yield {
+            "participant_code": q["participant_code"], "trial_index": q["trial_index"],
+            "question": q["template_id"], "answer": q["answer"],
+            "client_time": q["client_time"], "asked_at": q["asked_at"],
+        }
+
+
+# -- per-participant tables ----------------------------------------------------------------
+
+
+def facts(ctx: Context, session: Mapping[str, Any], answers: list[dict[str, Any]],
+          times: list[dict[str, Any]], quiz: list[dict[str, Any]]) -> exclusions.Facts:
+    f = exclusions.Facts(status=session["status"])
+    for a in answers:
+        info = ctx.item(session["id"], a["survey_id"], a["item_id"])
+        item = info.item if info else None
+        if item is None or a["check_passed"] is not False:
+            continue
+        if item.attention is not None:
+            f.attention_failures += 1
+        if item.manipulation_check:
+            f.manipulation_failures += 1
+    f.activity(session["started_at"])
+    for t in times:
+        f.activity(t["created_at"])
+    if quiz:
+        result = (quiz[-1].get("response") or {}).get("result") or {}
+        passed = result.get("passed")
+        f.quiz_passed = bool(passed) if passed is not None else None
+    return f
+
+
+def _factors(ctx: Context, session: Mapping[str, Any]) -> dict[str, Any]:
+    levels = session.get("factors") or {}
+    return {f"factor_{f}": levels.get(f) for f in ctx.dims.factors}
+
+
+def _flags(ctx: Context, session: Mapping[str, Any], f: exclusions.Facts) -> dict[str, Any]:
+    cfg = ctx.config(session["id"])
+    rules = list(cfg.exclusions) if cfg else []
+    return exclusions.flags(rules, [i for i, _ in ctx.dims.exclusions], f)
+
+
+def per_participant(ctx: Context, with_encounters: bool) -> Iterator[tuple[dict[str, Any], exclusions.Facts, list[dict[str, Any]], list[dict[str, Any]]]]:
+    answers = Aligned(reads.survey_responses(ctx.s, ctx.scope))
+    times = Aligned(reads.step_times(ctx.s, ctx.scope))
+    quiz = Aligned(reads.quiz_steps(ctx.s, ctx.scope))
+    encs = Aligned(reads.encounter_measures(ctx.s, ctx.scope)) if with_encounters else None
+    for session in ctx.sessions():
+        sid = session["id"]
+        mine = answers.take(sid)
+        f = facts(ctx, session, mine, times.take(sid), quiz.take(sid))
+        yield session, f, mine, (encs.take(sid) if encs else [])
+
+
+def participant_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    for session, f, _answers, _ in per_participant(ctx, with_encounters=False):
+        yield {
+            "participant_code": session["participant_code"],
+            "config_version": session["version_number"], "config_hash": session["config_hash"],
+            "world_seed": session["world_seed"], "robot_seed": session["robot_seed"],
+            "condition": session["condition"], **_factors(ctx, session),
+            "status": session["status"], "anonymised": session["anonymised_at"] is not None,
+            "simulated": session["simulated"], "test": session["test"],
+            "attention_failures": f.attention_failures,
+            "manipulation_failures": f.manipulation_failures,
+            "quiz_passed": f.quiz_passed, "max_idle_s": f.max_idle_s,
+            **_flags(ctx, session, f),
+        }
+
+
+def session_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    consent = reads.consents(ctx.s, ctx.scope)
+    seen: dict[str, int] = {}
+    for s in ctx.sessions():
+        code = s["participant_code"]
+        seen[code] = seen.get(code, 0) + 1
+        screen = s.get("screen") or {}
+        c = consent.get(s["id"], {})
+        ended = s.get("ended_at")
+        yield {
+            "participant_code": code, "session_index": seen[code], "status": s["status"],
+            "phase": s["phase"], "last_seq": s["seq"], "started_at": s["started_at"],
+            "last_activity_at": s["last_activity_at"], "ended_at": ended,
+            "duration_s": (ended - s["started_at"]).total_seconds() if ended else None,
+            "screen_width": screen.get("width"), "screen_height": screen.get("height"),
+            "consent_accepted": c.get("accepted"), "consent_at": c.get("at"),
+            "assignment_strategy": s.get("assignment_strategy"),
+            "assignment_inputs": s.get("assignment_inputs"),
+            "simulated": s["simulated"], "test": s["test"],
+        }
+
+
+def summary_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    d = ctx.dims
+    for session, f, answers, encs in per_participant(ctx, with_encounters=True):
+        cfg = ctx.config(session["id"])
+        has_practice = bool(cfg and cfg.practice)
+        row: dict[str, Any] = {
+            "participant_code": session["participant_code"], "condition": session["condition"],
+            **_factors(ctx, session), "status": session["status"], **_flags(ctx, session, f),
+        }
+        total, by_mission = Tally(), {}
+        for e in encs:
+            total.add(e)
+            k = e["mission_index"] + (0 if has_practice else 1)
+            by_mission.setdefault(k, Tally()).add(e)
+        row.update(total.measures())
+        for k in range(1, d.real_missions + 1):
+            m = by_mission.get(k, Tally()).measures()
+            row.update({f"m{k}_{n}": m[n] for n in PER_MISSION})
+        scored_answers = [a for a in answers if a["placement"] not in ("eligibility", "quiz", "probe")]
+        for sc in occasion_scales(ctx, scored_answers):
+            occ = occasion_of(sc["placement"], sc["mission_index"], has_practice)
+            if occ is None:
+                continue
+            name = f"scale_{sc['survey_id']}_{occ}" if sc["scale"] == sc["survey_id"] else f"scale_{sc['survey_id']}_{sc['scale']}_{occ}"
+            row[name] = sc["score"]
+        yield row
+
+
+Generator = Callable[[Context], Iterator[dict[str, Any]]]

@@ -1,0 +1,282 @@
+"""Streaming reads for the research export (and the console's summaries).
+
+Every function yields plain dicts, one database row at a time: ``yield_per`` makes
+SQLAlchemy fetch in batches and, on PostgreSQL, use a server-side cursor, so memory stays
+flat however many participants a study has.  Sessions are filtered once here —
+simulated and test sessions only when asked for, withdrawn sessions never (a withdrawal
+takes the data out of analysis) — and every other table joins that filter.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import JSON, DateTime, Select, Text, and_, cast, select
+from sqlalchemy.orm import Session as DbSession
+from sqlalchemy.sql.elements import Label
+
+from trustscout.store.models import (
+    Assignment,
+    Condition,
+    Consent,
+    Encounter,
+    Event,
+    Identity,
+    LearningUpdate,
+    Participant,
+    Question,
+    Session,
+    Step,
+    Study,
+    StudyVersion,
+    SurveyResponse,
+)
+
+BATCH = 1000
+
+
+@dataclass(frozen=True)
+class Scope:
+    """Which sessions of a study an export covers."""
+
+    study_id: int
+    include_simulated: bool = False
+    include_test: bool = False
+    include_withdrawn: bool = False
+
+    def where(self) -> Any:
+        clauses = [Session.study_id == self.study_id]
+        if not self.include_simulated:
+            clauses.append(Session.simulated.is_(False))
+        if not self.include_test:
+            clauses.append(Session.test.is_(False))
+        if not self.include_withdrawn:
+            clauses.append(Session.status != "withdrawn")
+        return and_(*clauses)
+
+
+def _plain(column: Any) -> tuple[Any, Any]:
+    """Read JSON and timestamps as text and convert them here: several times faster than the
+    dialects' per-value processors (``json.loads`` and ``fromisoformat`` are C code)."""
+    kind, name = column.type, column.key
+    inner = column.element if isinstance(column, Label) else column
+    if isinstance(kind, JSON):
+        return cast(inner, Text).label(name), _json
+    if isinstance(kind, DateTime):
+        return cast(inner, Text).label(name), _datetime
+    return column, None
+
+
+def _json(text: str | None) -> Any:
+    return None if text is None else json.loads(text)
+
+
+def _datetime(text: str | None) -> datetime | None:
+    if text is None:
+        return None
+    value = datetime.fromisoformat(text)
+    return value if value.tzinfo is not None else value.replace(tzinfo=UTC)
+
+
+def _stream(s: DbSession, stmt: Select[Any]) -> Iterator[dict[str, Any]]:
+    columns = [_plain(c) for c in stmt.selected_columns]
+    stmt = stmt.with_only_columns(*(c for c, _ in columns), maintain_column_froms=True)
+    conv = [(i, f) for i, (_, f) in enumerate(columns) if f is not None]
+    result = s.connection().execute(stmt.execution_options(yield_per=BATCH))
+    keys = list(result.keys())
+    for part in result.partitions():
+        for row in part:
+            values = list(row)
+            for i, f in conv:
+                values[i] = f(values[i])
+            yield dict(zip(keys, values, strict=True))
+
+
+def raw_json(column: Any, name: str) -> Any:
+    """A JSON column as its stored text: copied into the CSV and JSON files without a parse."""
+    return cast(column, Text).label(name)
+
+
+def study_by_slug(s: DbSession, slug: str) -> Study | None:
+    return s.scalars(select(Study).where(Study.slug == slug)).first()
+
+
+def versions(s: DbSession, study_id: int) -> list[StudyVersion]:
+    return list(
+        s.scalars(select(StudyVersion).where(StudyVersion.study_id == study_id).order_by(StudyVersion.number))
+    )
+
+
+def sessions(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    """Sessions with their participant code, version, condition and assignment."""
+    stmt = (
+        select(
+            Session.__table__,
+            Participant.code.label("participant_code"),
+            Participant.anonymised_at.label("anonymised_at"),
+            StudyVersion.number.label("version_number"),
+            StudyVersion.content_hash.label("config_hash"),
+            Condition.cell_id.label("condition"),
+            Condition.factors.label("factors"),
+            Assignment.strategy.label("assignment_strategy"),
+            Assignment.inputs.label("assignment_inputs"),
+        )
+        .join(Participant, Participant.id == Session.participant_id)
+        .join(StudyVersion, StudyVersion.id == Session.study_version_id)
+        .outerjoin(Condition, Condition.id == Session.condition_id)
+        .outerjoin(Assignment, Assignment.session_id == Session.id)
+        .where(scope.where())
+        .order_by(Session.id)
+    )
+    return _stream(s, stmt)
+
+
+def session_index(s: DbSession, scope: Scope) -> dict[int, tuple[int, str]]:
+    """Session id → (config version id, participant code): small, one entry per session."""
+    stmt = (
+        select(Session.id, Session.study_version_id, Participant.code)
+        .join(Participant, Participant.id == Session.participant_id)
+        .where(scope.where())
+    )
+    return {sid: (vid, code) for sid, vid, code in s.execute(stmt)}
+
+
+def session_conditions(s: DbSession, scope: Scope) -> dict[int, str | None]:
+    stmt = (
+        select(Session.id, Condition.cell_id)
+        .outerjoin(Condition, Condition.id == Session.condition_id)
+        .where(scope.where())
+    )
+    return {sid: cell for sid, cell in s.execute(stmt)}
+
+
+def identifiers(s: DbSession, scope: Scope) -> dict[int, set[str]]:
+    """Session id → the recruitment strings of its participant (used only to scrub them)."""
+    stmt = (
+        select(Session.id, Identity.external_id, Identity.params)
+        .join(Identity, Identity.participant_id == Session.participant_id)
+        .where(scope.where())
+    )
+    out: dict[int, set[str]] = {}
+    for sid, ext, params in s.execute(stmt):
+        found = out.setdefault(sid, set())
+        found.add(str(ext))
+        found.update(str(v) for v in (params or {}).values() if v not in (None, ""))
+    return out
+
+
+def consents(s: DbSession, scope: Scope) -> dict[int, dict[str, Any]]:
+    stmt = select(Consent.session_id, Consent.accepted, Consent.at).join(
+        Session, Session.id == Consent.session_id
+    ).where(scope.where())
+    return {sid: {"accepted": acc, "at": at} for sid, acc, at in s.execute(stmt)}
+
+
+def _joined(table: Any, scope: Scope, *order: Any) -> Select[Any]:
+    return (
+        select(table.__table__, Participant.code.label("participant_code"))
+        .join(Session, Session.id == table.session_id)
+        .join(Participant, Participant.id == Session.participant_id)
+        .where(scope.where())
+        .order_by(table.session_id, *order)
+    )
+
+
+_E = Encounter
+ENCOUNTER_COLUMNS = (
+    _E.session_id, _E.trial_index, _E.mission_index, _E.within_index, _E.practice, _E.building_index,
+    _E.building_id, _E.building_name, _E.route_reason, _E.travel_minutes, _E.readings, _E.belief,
+    _E.values, _E.recommendation, _E.tie, _E.shown_ids, _E.shown_text, _E.word_count,
+    _E.state_digest, _E.assessment_digest, _E.presented_at, _E.prediction, _E.choice, _E.chosen_at,
+    _E.client_rendered_at, _E.client_chosen_at, _E.response_ms, _E.server_response_ms, _E.viewport,
+    _E.questions, _E.threat, _E.hostage, _E.injured, _E.minutes, _E.health_lost, _E.reward_total,
+    _E.robot_correct, _E.followed, _E.participant_correct, _E.after_ids, _E.after_texts,
+    _E.state_digest_after, _E.outcome_viewed_ms,
+)
+#: What the derived measures need: no JSON to decode.
+MEASURE_COLUMNS = (
+    _E.session_id, _E.mission_index, _E.practice, _E.recommendation, _E.choice,
+    _E.participant_correct, _E.robot_correct, _E.injured, _E.minutes, _E.response_ms,
+)
+
+
+def _people(*columns: Any) -> Select[Any]:
+    return (
+        select(*columns, Participant.code.label("participant_code"))
+        .join(Session, Session.id == Encounter.session_id)
+        .join(Participant, Participant.id == Session.participant_id)
+    )
+
+
+def encounters(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    stmt = _people(
+        *ENCOUNTER_COLUMNS, raw_json(_E.components, "components"), raw_json(_E.model, "model"),
+        raw_json(_E.reward, "reward"),
+    ).where(scope.where()).order_by(_E.session_id, _E.trial_index)
+    return _stream(s, stmt)
+
+
+def encounter_measures(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    stmt = _people(*MEASURE_COLUMNS).where(scope.where()).order_by(_E.session_id, _E.trial_index)
+    return _stream(s, stmt)
+
+
+def survey_responses(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    return _stream(s, _joined(SurveyResponse, scope, SurveyResponse.seq, SurveyResponse.shown_position))
+
+
+def events(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    return _stream(s, _joined(Event, scope, Event.id))
+
+
+def questions(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    stmt = _joined(Question, scope, Question.id).add_columns(
+        Encounter.trial_index.label("trial_index")
+    ).join(Encounter, Encounter.id == Question.encounter_id)
+    return _stream(s, stmt)
+
+
+def learning_updates(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    stmt = _joined(LearningUpdate, scope, Encounter.trial_index).add_columns(
+        Encounter.trial_index.label("trial_index"), Encounter.mission_index.label("mission_index")
+    ).join(Encounter, Encounter.id == LearningUpdate.encounter_id)
+    return _stream(s, stmt)
+
+
+def step_times(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    """When each accepted submission arrived, in order (for the idle exclusion rule)."""
+    stmt = (
+        select(Step.session_id, Step.created_at)
+        .join(Session, Session.id == Step.session_id)
+        .where(scope.where())
+        .order_by(Step.session_id, Step.seq)
+    )
+    return _stream(s, stmt)
+
+
+def quiz_steps(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    """Accepted quiz submissions with their recorded response (``result.passed``)."""
+    stmt = (
+        select(Step.session_id, Step.seq, Step.response)
+        .join(Session, Session.id == Step.session_id)
+        .where(scope.where(), Step.kind == "quiz")
+        .order_by(Step.session_id, Step.seq)
+    )
+    return _stream(s, stmt)
+
+
+def payees(s: DbSession, study_id: int) -> list[dict[str, Any]]:
+    """Real sessions with their recruitment id (identified: only for the payments file)."""
+    stmt = (
+        select(Session.id, Session.status, Session.flags, Session.current_step, Session.study_version_id,
+               Identity.platform, Identity.external_id)
+        .join(Identity, Identity.participant_id == Session.participant_id)
+        .where(Session.study_id == study_id, Session.test.is_(False), Session.simulated.is_(False))
+        .order_by(Session.id)
+    )
+    return [dict(zip(("session_id", "status", "flags", "step", "version_id", "platform", "external_id"), r, strict=True))
+            for r in s.execute(stmt)]

@@ -1,0 +1,43 @@
+"""Queries for researcher accounts, their console sessions and the audit log."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session as Db
+
+from trustscout.store.models import AuditLog, Researcher
+from trustscout.store.models_console import ResearcherSession
+
+
+def by_email(db: Db, email: str, for_update: bool = False) -> Researcher | None:
+    q = select(Researcher).where(func.lower(Researcher.email) == email.lower())
+    if for_update:
+        q = q.with_for_update()
+    return db.scalar(q)
+
+
+def session_by_hash(db: Db, token_hash: str) -> tuple[ResearcherSession, Researcher] | None:
+    row = db.execute(
+        select(ResearcherSession, Researcher)
+        .join(Researcher, Researcher.id == ResearcherSession.researcher_id)
+        .where(ResearcherSession.token_hash == token_hash)
+    ).first()
+    return None if row is None else (row[0], row[1])
+
+
+def audit(db: Db, actor: str, action: str, target: str = "", details: dict[str, Any] | None = None,
+          at: datetime | None = None) -> None:
+    entry = AuditLog(actor=actor, action=action, target=target, details=details or {})
+    if at is not None:
+        entry.at = at
+    db.add(entry)
+
+
+def audit_entries(db: Db, limit: int = 200, target: str | None = None) -> list[AuditLog]:
+    q = select(AuditLog).order_by(AuditLog.id.desc()).limit(limit)
+    if target is not None:
+        q = q.where(AuditLog.target == target)
+    return list(db.scalars(q))

@@ -1,0 +1,114 @@
+"""Console data pages: the research archive and payments downloads (streamed), the summary
+with its plots, the explanation explorer and the audit log."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from fastapi import APIRouter, HTTPException, Request
+from fastapi.responses import HTMLResponse, Response, StreamingResponse
+from starlette.concurrency import run_in_threadpool
+
+from trustscout.export import archive, payments
+from trustscout.services import analysis, robot_texts
+from trustscout.services import console as views
+from trustscout.services.errors import NotFound
+from trustscout.store import researchers as audit_repo
+from trustscout.web.console_auth import PREFIX, Researcher
+from trustscout.web.console_render import render
+
+router = APIRouter(prefix=PREFIX, include_in_schema=False)
+
+
+def _note(request: Request, actor: str, action: str, slug: str, details: dict[str, Any]) -> None:
+    with request.app.state.db.write() as s:
+        audit_repo.audit(s, actor, action, slug, details)
+
+
+@router.get("/studies/{slug}/export.zip")
+async def export_zip(request: Request, slug: str, user: Researcher,
+                     include_simulated: bool = False, include_test: bool = False) -> Response:
+    """The same archive as ``trustscout export``, streamed as it is written."""
+    db = request.app.state.db
+    try:
+        await run_in_threadpool(archive.check_study, db, slug)
+    except archive.UnknownStudy as exc:
+        raise NotFound(str(exc)) from None
+    options = archive.Options(include_simulated, include_test)
+    await run_in_threadpool(_note, request, user.email, "export.download", slug,
+                            {"include_simulated": include_simulated, "include_test": include_test})
+    name = f"{slug}-{datetime.now(UTC):%Y%m%d-%H%M}.zip"
+    return StreamingResponse(archive.archive_chunks(db, slug, options), media_type="application/zip",
+                             headers={"Content-Disposition": f'attachment; filename="{name}"', "Cache-Control": "no-store"})
+
+
+@router.get("/studies/{slug}/payments.csv")
+async def payments_csv(request: Request, slug: str, user: Researcher, list: str = "bonus") -> Response:
+    """``list`` = bonus (``PID,amount`` lines), approve or screen_out (one id per line)."""
+    db = request.app.state.db
+    body = await run_in_threadpool(payments.payments_csv, db, slug, list)
+    await run_in_threadpool(_note, request, user.email, "payments.download", slug, {"list": list})
+    return Response(body, media_type="text/csv; charset=utf-8",
+                    headers={"Content-Disposition": f'attachment; filename="{slug}-{list}.csv"', "Cache-Control": "no-store"})
+
+
+@router.get("/studies/{slug}/summary", response_class=HTMLResponse)
+async def summary(request: Request, slug: str, user: Researcher,
+                  include_simulated: bool = False, include_test: bool = False) -> Response:
+    data = await run_in_threadpool(analysis.summary, request.app.state.db, slug, include_simulated, include_test)
+    table = await run_in_threadpool(views.flow, request.app.state.db, slug)
+    q = f"?include_simulated={str(include_simulated).lower()}&include_test={str(include_test).lower()}"
+    return render(request, "summary.html", slug=slug, data=data, plots=analysis.PLOTS, query=q, flow=table,
+                  include_simulated=include_simulated, include_test=include_test)
+
+
+@router.get("/studies/{slug}/plots/{name}.svg")
+async def plot(request: Request, slug: str, name: str, user: Researcher,
+               include_simulated: bool = False, include_test: bool = False) -> Response:
+    if name not in analysis.PLOTS:
+        raise NotFound(f"no plot {name!r}")
+    data = await run_in_threadpool(analysis.summary, request.app.state.db, slug, include_simulated, include_test)
+    svg = await run_in_threadpool(analysis.plot_svg, data, name)
+    return Response(svg, media_type="image/svg+xml", headers={"Cache-Control": "no-store"})
+
+
+@router.get("/studies/{slug}/explorer", response_class=HTMLResponse)
+async def explorer(request: Request, slug: str, user: Researcher) -> Response:
+    view = await run_in_threadpool(views.study_view, request.app.state.db, slug)
+    cfg = view.config
+    if cfg is None:
+        raise NotFound(f"study {slug!r} has no config")
+    from trustscout.study.conditions import cells
+    from trustscout.study.robot_factory import build_mission
+
+    q = request.query_params
+    conditions = [c.id for c in cells(cfg)]
+    condition = q.get("condition") or conditions[0]
+    try:
+        mission = min(max(int(q.get("mission", "0")), 0), len(cfg.missions) - 1)
+        after = max(int(q.get("after", "0")), 0)
+        building = max(int(q.get("building", "0")), 0)
+    except ValueError:
+        raise HTTPException(422, "mission, after and building are whole numbers") from None
+    readings = {sid: q.get(f"r_{sid}") or s.default for sid, s in cfg.sensors.items()}
+    for sid, value in readings.items():
+        if value not in cfg.sensors[sid].readings:
+            raise HTTPException(422, f"sensor {sid} has no reading {value!r}; readings: {', '.join(cfg.sensors[sid].readings)}")
+    if condition not in conditions:
+        raise HTTPException(422, f"unknown condition {condition!r}")
+    result = await run_in_threadpool(robot_texts.explore, cfg, condition, mission, readings, after, building)
+    buildings = [b.name for b in build_mission(cfg, cfg.missions[mission]).buildings]
+    return render(request, "explorer.html", slug=slug, cfg=cfg, conditions=conditions, condition=condition,
+                  mission=mission, after=after, building=building, buildings=buildings, readings=readings, r=result)
+
+
+@router.get("/audit", response_class=HTMLResponse)
+async def audit_page(request: Request, user: Researcher) -> Response:
+    def load() -> list[Any]:
+        with request.app.state.db.read() as s:
+            return audit_repo.audit_entries(s)
+
+    return render(request, "audit.html", entries=await run_in_threadpool(load))
+
+
