@@ -116,3 +116,11 @@ def test_changing_the_prior_moves_the_decision_as_the_odds_say(weights, cam, mic
     assume(abs(danger - safe) > Fraction(1, 10**6) * (danger + safe))  # away from a float tie
     got = decide(reward(1.0), posterior(prior, model_2016(), obs).belief).recommendation
     assert got == ("gear" if danger > safe else "no_gear")
+
+
+def test_when_gear_costs_as_much_as_an_injury_the_threshold_is_certainty():
+    # gear 6 = injury 4 + 2: gear only when a threat is certain (P = 1, a tie → gear).
+    thr = threshold(reward(1.0, gear=6), THREATS)
+    assert thr.p == 1.0 and thr.gear_at_or_above
+    assert decide(reward(1.0, gear=6), belief_with(1.0)).recommendation == "gear"
+    assert decide(reward(1.0, gear=6), belief_with(0.99)).recommendation == "no_gear"

@@ -78,6 +78,10 @@ def threshold(reward: RewardModel, threats: tuple[ThreatId, ...]) -> Threshold:
         return Threshold(None, True, always)
     p = -d_none / slope
     gear_above = slope > 0
+    # Snap float noise at the ends: gear cost == injury cost switches exactly at P = 1.
+    for end in (0.0, 1.0):
+        if abs(p - end) <= TIE_TOLERANCE:
+            p = end
     if 0.0 < p <= 1.0:
         return Threshold(p, gear_above)
     # The switch point lies outside (0, 1]: one recommendation wins on every belief.

@@ -50,11 +50,19 @@ def shown_report(setup: RobotSetup, assessment: Assessment) -> Shown:
 
 
 def shown_after(setup: RobotSetup, report: OutcomeReport) -> Shown:
-    """After an error, acknowledgement + promise where the condition acknowledges errors."""
-    if report.robot_correct or not setup.acknowledgement:
-        return Shown((), ())
-    ids = tuple(t for t in ("acknowledgement", "promise") if t in report.texts)
-    return Shown(ids, tuple(report.texts[t] for t in ids))
+    """What the robot says once the building's contents are known.
+
+    After an error, where the condition acknowledges errors: ``acknowledgement`` +
+    ``promise`` and, for a learning robot, what it learned (``learned``).  After every
+    building: ``learned`` where the condition lists it among the texts it shows.
+    """
+    ids: list[str] = []
+    if not report.robot_correct and setup.acknowledgement:
+        ids += ["acknowledgement", "promise", "learned"]
+    if "learned" in setup.shows and "learned" not in ids:
+        ids.append("learned")
+    present = tuple(t for t in ids if t in report.texts)
+    return Shown(present, tuple(report.texts[t] for t in present))
 
 
 def resolve(
