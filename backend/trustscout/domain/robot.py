@@ -101,6 +101,7 @@ class Texts(Mapping[str, str]):
 
     def __init__(self, explainer: Explainer, ids: tuple[str, ...], context: Mapping[str, Any]) -> None:
         self._explainer, self._ids, self._context = explainer, ids, context
+        self._shared: dict[str, Any] | None = None
         self._done: dict[str, str] = {}
 
     def __getitem__(self, key: str) -> str:
@@ -108,7 +109,9 @@ class Texts(Mapping[str, str]):
         if hit is None:
             if key not in self._ids:
                 raise KeyError(key)
-            hit = self._explainer.render_all((key,), self._context)[key]
+            if self._shared is None:
+                self._shared = self._explainer.prepare(self._context)
+            hit = self._explainer.render_prepared(key, self._shared)
             self._done[key] = hit
         return hit
 

@@ -7,14 +7,12 @@ folded after rendering so templates can be written on several lines.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from typing import Any
 
 from jinja2 import StrictUndefined, Template, TemplateError
 from jinja2.sandbox import SandboxedEnvironment
 
-_SPACES = re.compile(r"\s+")
 
 
 def _sentence(text: str) -> str:
@@ -58,23 +56,26 @@ class Explainer:
         return self.render_all((template_id,), context)[template_id]
 
     def render_all(self, ids: tuple[str, ...], context: Mapping[str, Any]) -> dict[str, str]:
-        """Render several templates from one context.
+        """Render several templates from one context (prepared once, see ``prepare``)."""
+        shared = self.prepare(context)
+        return {tid: self.render_prepared(tid, shared) for tid in ids}
 
-        The context (with the environment's globals) is built once and shared: Jinja2 then
-        skips copying it per template, which is most of the cost of a short template.  A
-        template's own top-level ``{% set %}`` still writes only to its own context.
+    @staticmethod
+    def prepare(context: Mapping[str, Any]) -> dict[str, Any]:
+        """The context merged with the environment's globals, to be shared by templates.
+
+        Shared, Jinja2 skips copying the context per template, which is most of the cost
+        of a short template.  A template's own top-level ``{% set %}`` still writes only to
+        its own context, so templates cannot leak variables into each other.
         """
-        shared = {**_ENV.globals, **context}
-        out = {}
-        for tid in ids:
-            template = self._compiled.get(tid)
-            if template is None:
-                raise TemplateProblem(tid, "no such template")
-            try:
-                text = _ENV.concat(
-                    template.root_render_func(template.new_context(shared, shared=True))
-                )
-            except TemplateError as exc:
-                raise TemplateProblem(tid, str(exc)) from exc
-            out[tid] = _SPACES.sub(" ", text).strip()
-        return out
+        return {**_ENV.globals, **context}
+
+    def render_prepared(self, template_id: str, shared: dict[str, Any]) -> str:
+        template = self._compiled.get(template_id)
+        if template is None:
+            raise TemplateProblem(template_id, "no such template")
+        try:
+            text = _ENV.concat(template.root_render_func(template.new_context(shared, shared=True)))
+        except TemplateError as exc:
+            raise TemplateProblem(template_id, str(exc)) from exc
+        return " ".join(text.split())
