@@ -14,7 +14,6 @@ from jinja2 import StrictUndefined, Template, TemplateError
 from jinja2.sandbox import SandboxedEnvironment
 
 
-
 def _sentence(text: str) -> str:
     """Upper-case the first letter only (``capitalize`` would lower-case "NBC")."""
     return text[:1].upper() + text[1:]
