@@ -61,22 +61,28 @@ def _bool(v: Any) -> str | None:
     return None if v is None else ("true" if v else "false")
 
 
-def _datetime(v: Any) -> str | None:
-    return None if v is None else iso(v)
-
-
 def _json_csv(v: Any) -> str | None:
     return None if v is None else _json_text(v)
 
 
+def _iso_or_text(v: Any) -> str | None:
+    if v is None or isinstance(v, IsoTime):
+        return v
+    return iso(v)
+
+
+class IsoTime(str):
+    """A timestamp already in ISO 8601 UTC text (read as text from the database)."""
+
+
 def _json_native(v: Any) -> Any:
-    return json.loads(v) if isinstance(v, RawJSON) else v
+    return v  # RawJSON is spliced into the row's JSON text below, unparsed
 
 
 #: Per column type, the conversion for the CSV and for the JSON file; ``None`` = as it is
 #: (the csv module writes None as an empty field, numbers with ``repr``).
-_CSV = {"boolean": _bool, "datetime": _datetime, "json": _json_csv}
-_JSON = {"datetime": _datetime, "json": _json_native}
+_CSV = {"boolean": _bool, "datetime": _iso_or_text, "json": _json_csv}
+_JSON = {"datetime": _iso_or_text}
 
 
 def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
@@ -87,6 +93,10 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
     names = table.header
     csv_conv = [(i, _CSV[c.type]) for i, c in enumerate(table.columns) if c.type in _CSV]
     json_conv = [(i, _JSON[c.type]) for i, c in enumerate(table.columns) if c.type in _JSON]
+    json_cols = [i for i, c in enumerate(table.columns) if c.type == "json"]
+    # Stored JSON text goes into the JSON file as it is: a placeholder string is dumped in its
+    # place and then replaced by the text (the NUL escapes cannot occur in real data).
+    marks = {i: (f"\x00raw{i}\x00", json.dumps(f"\x00raw{i}\x00")) for i in json_cols}
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\r\n")
     writer.writerow(names)
@@ -102,7 +112,16 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
         writer.writerow(values)
         for i, f in json_conv:
             native[i] = f(native[i])
-        parts.append(sep + dumps(dict(zip(names, native, strict=True))))
+        raw = []
+        for i in json_cols:
+            v = native[i]
+            if isinstance(v, RawJSON):
+                native[i] = marks[i][0]
+                raw.append((marks[i][1], v))
+        text = dumps(dict(zip(names, native, strict=True)))
+        for mark, fragment in raw:
+            text = text.replace(mark, fragment, 1)
+        parts.append(sep + text)
         sep = ",\n"
         if n % CHUNK_ROWS == 0:
             yield buf.getvalue().encode("utf-8"), "".join(parts).encode("utf-8")

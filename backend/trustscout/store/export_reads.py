@@ -82,8 +82,23 @@ def _datetime(text: str | None) -> datetime | None:
     return value if value.tzinfo is not None else value.replace(tzinfo=UTC)
 
 
-def _stream(s: DbSession, stmt: Select[Any]) -> Iterator[dict[str, Any]]:
+def _iso_text(text: str | None) -> str | None:
+    """Stored timestamp text → ISO 8601 UTC text, without building a datetime where the text
+    is already UTC (SQLite stores naive UTC ``YYYY-MM-DD HH:MM:SS.ffffff``)."""
+    from trustscout.export.writers import IsoTime, iso
+
+    if text is None:
+        return None
+    if len(text) <= 26 and "+" not in text[10:] and "-" not in text[10:]:
+        return IsoTime(text.removesuffix(".000000").replace(" ", "T", 1) + "Z")
+    return IsoTime(iso(datetime.fromisoformat(text)))
+
+
+def _stream(s: DbSession, stmt: Select[Any], times_as_text: bool = False) -> Iterator[dict[str, Any]]:
+    """Rows as dicts; with ``times_as_text`` timestamps stay ISO text (for pass-through tables)."""
     columns = [_plain(c) for c in stmt.selected_columns]
+    if times_as_text:
+        columns = [(c, _iso_text if f is _datetime else f) for c, f in columns]
     stmt = stmt.with_only_columns(*(c for c, _ in columns), maintain_column_froms=True)
     conv = [(i, f) for i, (_, f) in enumerate(columns) if f is not None]
     result = s.connection().execute(stmt.execution_options(yield_per=BATCH))
@@ -217,7 +232,7 @@ def encounters(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
         *ENCOUNTER_COLUMNS, raw_json(_E.components, "components"), raw_json(_E.model, "model"),
         raw_json(_E.reward, "reward"),
     ).where(scope.where()).order_by(_E.session_id, _E.trial_index)
-    return _stream(s, stmt)
+    return _stream(s, stmt, times_as_text=True)
 
 
 def encounter_measures(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
