@@ -49,9 +49,12 @@ def test_sensor_reliability_states_the_believed_model(prior, model):
     expected = []
     for s in SENSORS:
         det = s.detects[0]
-        miss = sum(Fraction(model.tables[s.id][det][r]) for r in s.negative)
-        fa = sum(Fraction(model.tables[s.id]["none"][r]) for r in s.positive)
-        expected += [frac_percent(float(miss)), frac_percent(float(fa))]
+        # The model's number is its own float sum of the table entries (a miss pools every
+        # negative reading); summed exactly instead, a value on a half-percent boundary
+        # could round the other way by one ulp.
+        miss = sum(model.tables[s.id][det][r] for r in s.negative)
+        fa = sum(model.tables[s.id]["none"][r] for r in s.positive)
+        expected += [frac_percent(miss), frac_percent(fa)]
     assert numbers(text) == expected
 
 
