@@ -3,7 +3,8 @@
 For every mission the robot is rebuilt exactly as the flow built it (``study.runs``), every
 building is re-assessed and, where the participant chose, resolved with the recorded
 choice.  Each recomputed record is compared field by field (canonical JSON) with what was
-stored, and with the digest stored beside it; the first difference is named.
+stored, and with the digest stored beside it — the assessment, the outcome and, for a
+learning robot, the building's ``learning_update`` row; the first difference is named.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from trustscout.study.encounter import assess, resolve, shown_after, shown_repor
 from trustscout.study.robot_factory import build_mission
 from trustscout.study.runs import (
     assessment_record,
+    learning_update,
     mission_levels,
     outcome_record,
     record_digest,
@@ -54,6 +56,17 @@ def _compare(where: str, recorded: dict[str, Any], replayed: dict[str, Any], sto
         out.append(f"{where}: the stored digest {stored_digest[:12]} does not match the record")
 
 
+def _compare_update(where: str, stored: Any, replayed: dict[str, Any] | None, out: list[str]) -> None:
+    """The recorded ``learning_update`` row against the update the replayed robot reports."""
+    if stored is None and replayed is None:
+        return
+    if stored is None or replayed is None:
+        out.append(f"{where}: {'no update was recorded' if stored is None else 'an update was recorded'}"
+                   f" but the replay {'reports one' if stored is None else 'reports none'}")
+        return
+    _compare(where, stored.data, replayed, None, out)
+
+
 def replay_session(db: Database, session_id: int) -> ReplayResult:
     with db.read() as s:
         sess = s.get(Session, session_id)
@@ -63,6 +76,7 @@ def replay_session(db: Database, session_id: int) -> ReplayResult:
         cfg, plan = ctx.cfg, ctx.plan
         result = ReplayResult(session_id)
         carried: dict[str, Any] | None = None
+        updates = repo.learning_updates(s, sess.id)
         by_run: dict[int, list[Any]] = {}
         for enc in repo.encounters(s, sess.id):
             by_run.setdefault(enc.mission_index, []).append(enc)
@@ -101,6 +115,9 @@ def replay_session(db: Database, session_id: int) -> ReplayResult:
                 report = resolve(cfg, robot, mission, index, a, enc.choice)
                 out = outcome_record(report, shown_after(setup, report), robot.digest())
                 _compare(here + " outcome", outcome_of(enc), out, enc.outcome_digest, result.differences)
+                if not result.differences:
+                    _compare_update(here + " learning update", updates.get(enc.id), learning_update(report),
+                                    result.differences)
                 if result.differences:
                     return result
             if not run.practice:

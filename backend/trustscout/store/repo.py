@@ -11,6 +11,7 @@ from trustscout.store.models import (
     Condition,
     Encounter,
     Identity,
+    LearningUpdate,
     MissionRun,
     Session,
     SessionToken,
@@ -136,6 +137,12 @@ def encounter_count(db: Db, session_id: int) -> int:
 def encounters(db: Db, session_id: int) -> list[Encounter]:
     return list(db.scalars(select(Encounter).where(Encounter.session_id == session_id)
                            .order_by(Encounter.trial_index)))
+
+
+def learning_updates(db: Db, session_id: int) -> dict[int, LearningUpdate]:
+    """A session's learning updates by encounter id (at most one per encounter)."""
+    return {u.encounter_id: u for u in db.scalars(
+        select(LearningUpdate).where(LearningUpdate.session_id == session_id))}
 
 
 def mission_runs(db: Db, session_id: int) -> list[MissionRun]:
