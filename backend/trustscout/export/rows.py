@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any
+from datetime import datetime
+from operator import itemgetter
+from typing import Any, Generic, TypeVar
 
 from sqlalchemy.orm import Session as DbSession
 
@@ -24,6 +26,7 @@ from trustscout.study.config.schema import StudyConfig
 from trustscout.study.config.surveys import ItemCfg, SurveyCfg
 
 REMOVED = "[removed]"
+T = TypeVar("T")
 MIN_SCRUB_LEN = 4
 
 
@@ -60,14 +63,18 @@ def grouped(stream: Iterator[dict[str, Any]], key: str = "session_id") -> Iterat
         yield current, bucket
 
 
-class Aligned:
+class Aligned(Generic[T]):
     """Hands out a grouped stream's rows for session ids asked for in ascending order."""
 
-    def __init__(self, stream: Iterator[dict[str, Any]]) -> None:
-        self._groups = grouped(stream)
-        self._head: tuple[int, list[dict[str, Any]]] | None = next(self._groups, None)
+    def __init__(self, groups: Iterator[tuple[int, list[T]]]) -> None:
+        self._groups = groups
+        self._head: tuple[int, list[T]] | None = next(self._groups, None)
 
-    def take(self, session_id: int) -> list[dict[str, Any]]:
+    @classmethod
+    def rows(cls, stream: Iterator[dict[str, Any]]) -> Aligned[dict[str, Any]]:
+        return Aligned(grouped(stream))
+
+    def take(self, session_id: int) -> list[T]:
         while self._head is not None and self._head[0] < session_id:
             self._head = next(self._groups, None)
         if self._head is not None and self._head[0] == session_id:
@@ -99,6 +106,8 @@ class Context:
         index = reads.session_index(s, scope)
         self.version_of: dict[int, int] = {sid: vid for sid, (vid, _) in index.items()}
         self._items: dict[tuple[int, str, str], ItemInfo | None] = {}
+        #: Exclusion facts per session, filled by the first per-participant pass.
+        self.facts: dict[int, exclusions.Facts] = {}
 
     def config(self, session_id: int) -> StudyConfig | None:
         vid = self.version_of.get(session_id)
@@ -126,45 +135,73 @@ class Context:
 # -- per-row tables ------------------------------------------------------------------------
 
 
+#: Encounter columns copied as they come from the database.
+_ENCOUNTER_PASS = (
+    "participant_code", "trial_index", "mission_index", "within_index", "practice",
+    "building_index", "building_id", "building_name", "route_reason", "travel_minutes",
+    "recommendation", "tie", "shown_text", "word_count", "state_digest",
+    "assessment_digest", "prediction", "choice",
+    "client_rendered_at", "client_chosen_at", "response_ms", "server_response_ms",
+    "threat", "hostage", "injured", "minutes", "health_lost", "reward_total",
+    "robot_correct", "followed", "participant_correct", "state_digest_after",
+    "outcome_viewed_ms",
+)
+#: Stored JSON decoded here (to spread into columns or join), then the raw pass-throughs.
+_ENCOUNTER_JSON = ("readings", "belief", "values", "viewport", "shown_ids", "questions", "after_ids", "after_texts")
+_ENCOUNTER_RAW = ("reward", "components", "model")
+
+
+def _joined_text(text: str | None, loads: Callable[[str], Any]) -> str | None:
+    values = None if text is None else loads(text)
+    return None if values is None else "|".join(map(str, values))
+
+
 def encounter_rows(ctx: Context) -> Iterator[dict[str, Any]]:
+    """One row per building, from tuples: only the JSON that is spread into columns or
+    joined is decoded; reward, components and model go out as the stored text."""
     d = ctx.dims
-    for e in reads.encounters(ctx.s, ctx.scope):
-        cfg = ctx.config(e["session_id"])
-        missions = cfg.all_missions() if cfg else []
-        mi = e["mission_index"]
-        row = {k: e.get(k) for k in (
-            "participant_code", "trial_index", "mission_index", "within_index", "practice",
-            "building_index", "building_id", "building_name", "route_reason", "travel_minutes",
-            "recommendation", "tie", "shown_text", "word_count", "state_digest",
-            "assessment_digest", "presented_at", "prediction", "choice", "chosen_at",
-            "client_rendered_at", "client_chosen_at", "response_ms", "server_response_ms",
-            "threat", "hostage", "injured", "minutes", "health_lost", "reward_total",
-            "robot_correct", "followed", "participant_correct", "state_digest_after",
-            "outcome_viewed_ms",
-        )}
-        for raw in ("reward", "components", "model"):
-            if e[raw] is not None:
-                e[raw] = RawJSON(e[raw])
-        row["reward"] = e["reward"]
-        row["mission_id"] = missions[mi].id if 0 <= mi < len(missions) else None
-        readings = e.get("readings") or {}
-        belief = e.get("belief") or {}
-        values = e.get("values") or {}
-        for s_id in d.sensors:
-            row[f"reading_{s_id}"] = readings.get(s_id)
-        for t in d.threats:
-            row[f"belief_{t}"] = belief.get(t)
+    keys, records = reads.encounters(ctx.s, ctx.scope)
+    at = {k: i for i, k in enumerate(keys)}
+    passed = itemgetter(*(at[k] for k in _ENCOUNTER_PASS))
+    decoded = itemgetter(*(at[k] for k in _ENCOUNTER_JSON))
+    raw = itemgetter(*(at[k] for k in _ENCOUNTER_RAW))
+    i_sid, i_mi, i_pres, i_chosen = at["session_id"], at["mission_index"], at["presented_at"], at["chosen_at"]
+    readings_cols = [(f"reading_{s_id}", s_id) for s_id in d.sensors]
+    belief_cols = [(f"belief_{t}", t) for t in d.threats]
+    mission_ids: dict[int | None, list[str]] = {}  # config version → its missions' ids
+    loads, iso_text = reads.memo_loads(), reads.iso_text
+    for e in records:
+        row = dict(zip(_ENCOUNTER_PASS, passed(e), strict=True))
+        vid = ctx.version_of.get(e[i_sid])
+        ids = mission_ids.get(vid)
+        if ids is None:
+            cfg = ctx.configs.get(vid) if vid is not None else None
+            ids = mission_ids[vid] = [m.id for m in cfg.all_missions()] if cfg else []
+        mi = e[i_mi]
+        row["mission_id"] = ids[mi] if 0 <= mi < len(ids) else None
+        row["presented_at"] = iso_text(e[i_pres])
+        row["chosen_at"] = iso_text(e[i_chosen])
+        reward, components, model = raw(e)
+        row["reward"] = None if reward is None else RawJSON(reward)
+        row["value_components"] = None if components is None else RawJSON(components)
+        row["robot_model"] = None if model is None else RawJSON(model)
+        readings_t, belief_t, values_t, viewport_t, shown_t, questions_t, after_ids_t, after_t = decoded(e)
+        readings = (loads(readings_t) if readings_t is not None else None) or {}
+        belief = (loads(belief_t) if belief_t is not None else None) or {}
+        values = (loads(values_t) if values_t is not None else None) or {}
+        viewport = (loads(viewport_t) if viewport_t is not None else None) or {}
+        for name, s_id in readings_cols:
+            row[name] = readings.get(s_id)
+        for name, t in belief_cols:
+            row[name] = belief.get(t)
         row["value_gear"] = values.get("gear")
         row["value_no_gear"] = values.get("no_gear")
-        row["value_components"] = e.get("components")
-        row["robot_model"] = e.get("model")
-        row["shown_ids"] = joined(e.get("shown_ids"))
-        viewport = e.get("viewport") or {}
         row["viewport_width"] = viewport.get("width")
         row["viewport_height"] = viewport.get("height")
-        row["questions_asked"] = joined(e.get("questions"))
-        row["after_ids"] = joined(e.get("after_ids"))
-        after = e.get("after_texts")
+        row["shown_ids"] = _joined_text(shown_t, loads)
+        row["questions_asked"] = _joined_text(questions_t, loads)
+        row["after_ids"] = _joined_text(after_ids_t, loads)
+        after = None if after_t is None else loads(after_t)
         row["after_text"] = None if after is None else " ".join(t for t in after if t)
         yield row
 
@@ -266,7 +303,7 @@ def question_rows(ctx: Context) -> Iterator[dict[str, Any]]:
 
 
 def facts(ctx: Context, session: Mapping[str, Any], answers: list[dict[str, Any]],
-          times: list[dict[str, Any]], quiz: list[dict[str, Any]]) -> exclusions.Facts:
+          times: list[datetime], quiz: list[dict[str, Any]]) -> exclusions.Facts:
     f = exclusions.Facts(status=session["status"])
     for a in answers:
         info = ctx.item(session["id"], a["survey_id"], a["item_id"])
@@ -278,8 +315,8 @@ def facts(ctx: Context, session: Mapping[str, Any], answers: list[dict[str, Any]
         if item.manipulation_check:
             f.manipulation_failures += 1
     f.activity(session["started_at"])
-    for t in times:
-        f.activity(t["created_at"])
+    for at in times:
+        f.activity(at)
     if quiz:
         result = (quiz[-1].get("response") or {}).get("result") or {}
         passed = result.get("passed")
@@ -299,14 +336,23 @@ def _flags(ctx: Context, session: Mapping[str, Any], f: exclusions.Facts) -> dic
 
 
 def per_participant(ctx: Context, with_encounters: bool) -> Iterator[tuple[dict[str, Any], exclusions.Facts, list[dict[str, Any]], list[dict[str, Any]]]]:
-    answers = Aligned(reads.survey_responses(ctx.s, ctx.scope))
-    times = Aligned(reads.step_times(ctx.s, ctx.scope))
-    quiz = Aligned(reads.quiz_steps(ctx.s, ctx.scope))
-    encs = Aligned(reads.encounter_measures(ctx.s, ctx.scope)) if with_encounters else None
+    """Each session with its exclusion facts, answers and (if asked) encounter measures.
+
+    The facts are kept per session on the context (a few numbers each), so the summary,
+    written after the participants table, does not read every step's time again."""
+    answers = Aligned.rows(reads.survey_responses(ctx.s, ctx.scope))
+    known = ctx.facts
+    fresh = len(known) < len(ctx.version_of)
+    times = Aligned(reads.step_times(ctx.s, ctx.scope)) if fresh else None
+    quiz = Aligned.rows(reads.quiz_steps(ctx.s, ctx.scope)) if fresh else None
+    encs = Aligned.rows(reads.encounter_measures(ctx.s, ctx.scope)) if with_encounters else None
     for session in ctx.sessions():
         sid = session["id"]
         mine = answers.take(sid)
-        f = facts(ctx, session, mine, times.take(sid), quiz.take(sid))
+        f = known.get(sid)
+        if f is None:
+            f = known[sid] = facts(ctx, session, mine, times.take(sid) if times else [],
+                                   quiz.take(sid) if quiz else [])
         yield session, f, mine, (encs.take(sid) if encs else [])
 
 

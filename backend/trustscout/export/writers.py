@@ -16,6 +16,7 @@ import io
 import json
 from collections.abc import Iterator
 from datetime import UTC, datetime
+from operator import itemgetter
 from typing import Any
 
 from trustscout.export.columns import Table
@@ -103,10 +104,13 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
     dumps = json.JSONEncoder(ensure_ascii=False).encode
     parts: list[str] = ["["]
     sep = "\n"
+    pick = itemgetter(*names) if len(names) > 1 else (lambda row: (row[names[0]],))
     for n, row in enumerate(table.iter_rows(), start=1):
-        get = row.get
-        values = [get(name) for name in names]
-        native = list(values)
+        try:
+            native = list(pick(row))  # one C call for the whole row
+        except KeyError:  # a row may leave a column out: it is missing
+            native = [row.get(name) for name in names]
+        values = list(native)
         for i, f in csv_conv:
             values[i] = f(values[i])
         writer.writerow(values)

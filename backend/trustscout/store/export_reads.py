@@ -10,7 +10,8 @@ takes the data out of analysis) — and every other table joins that filter.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+import json.scanner
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -19,6 +20,7 @@ from sqlalchemy import JSON, DateTime, Select, Text, and_, cast, select
 from sqlalchemy.orm import Session as DbSession
 from sqlalchemy.sql.elements import Label
 
+from trustscout.export.writers import IsoTime, iso
 from trustscout.store.models import (
     Assignment,
     Condition,
@@ -71,8 +73,41 @@ def _plain(column: Any) -> tuple[Any, Any]:
     return column, None
 
 
+_SCAN = json.scanner.make_scanner(json.JSONDecoder())  # type: ignore[arg-type]  # the C scanner json.loads ends in
+
+
+def loads(text: str) -> Any:
+    """``json.loads`` of stored JSON text, about three times faster on small values: the C
+    scanner is called directly (stored text has no surrounding whitespace); anything else
+    (whitespace, trailing text, bad JSON) goes through ``json.loads`` and behaves as it does."""
+    try:
+        value, end = _SCAN(text, 0)
+    except StopIteration:
+        return json.loads(text)
+    return value if end == len(text) else json.loads(text)
+
+
+def memo_loads(max_texts: int = 20_000, max_len: int = 200) -> Callable[[str], Any]:
+    """``loads`` that decodes each short text once (for one export: the cache dies with it).
+
+    Short stored JSON repeats a lot — a few reading combinations, beliefs and template ids
+    per study, one viewport per participant.  The values are shared between rows: callers
+    must not change them."""
+    seen: dict[str, Any] = {}
+
+    def cached(text: str) -> Any:
+        value = seen.get(text, seen)
+        if value is seen:
+            value = loads(text)
+            if len(text) <= max_len and len(seen) < max_texts:
+                seen[text] = value
+        return value
+
+    return cached
+
+
 def _json(text: str | None) -> Any:
-    return None if text is None else json.loads(text)
+    return None if text is None else loads(text)
 
 
 def _datetime(text: str | None) -> datetime | None:
@@ -82,11 +117,9 @@ def _datetime(text: str | None) -> datetime | None:
     return value if value.tzinfo is not None else value.replace(tzinfo=UTC)
 
 
-def _iso_text(text: str | None) -> str | None:
+def iso_text(text: str | None) -> str | None:
     """Stored timestamp text → ISO 8601 UTC text, without building a datetime where the text
     is already UTC (SQLite stores naive UTC ``YYYY-MM-DD HH:MM:SS.ffffff``)."""
-    from trustscout.export.writers import IsoTime, iso
-
     if text is None:
         return None
     if len(text) <= 26 and "+" not in text[10:] and "-" not in text[10:]:
@@ -98,17 +131,34 @@ def _stream(s: DbSession, stmt: Select[Any], times_as_text: bool = False) -> Ite
     """Rows as dicts; with ``times_as_text`` timestamps stay ISO text (for pass-through tables)."""
     columns = [_plain(c) for c in stmt.selected_columns]
     if times_as_text:
-        columns = [(c, _iso_text if f is _datetime else f) for c, f in columns]
+        columns = [(c, iso_text if f is _datetime else f) for c, f in columns]
     stmt = stmt.with_only_columns(*(c for c, _ in columns), maintain_column_froms=True)
     conv = [(i, f) for i, (_, f) in enumerate(columns) if f is not None]
     result = s.connection().execute(stmt.execution_options(yield_per=BATCH))
     keys = list(result.keys())
     for part in result.partitions():
         for row in part:
-            values = list(row)
-            for i, f in conv:
-                values[i] = f(values[i])
-            yield dict(zip(keys, values, strict=True))
+            if conv:
+                values = list(row)
+                for i, f in conv:
+                    values[i] = f(values[i])
+                yield dict(zip(keys, values, strict=True))
+            else:
+                yield dict(zip(keys, row, strict=True))
+
+
+def _records(s: DbSession, stmt: Select[Any]) -> tuple[list[str], Iterator[tuple[Any, ...]]]:
+    """Column names and rows as plain tuples, JSON and timestamps as the stored text: for the
+    widest table, whose generator converts only what it needs (``loads``, ``iso_text``)."""
+    columns = [_plain(c)[0] for c in stmt.selected_columns]
+    stmt = stmt.with_only_columns(*columns, maintain_column_froms=True)
+    result = s.connection().execute(stmt.execution_options(yield_per=BATCH))
+
+    def rows() -> Iterator[tuple[Any, ...]]:
+        for part in result.partitions():
+            yield from part
+
+    return list(result.keys()), rows()
 
 
 def raw_json(column: Any, name: str) -> Any:
@@ -227,12 +277,13 @@ def _people(*columns: Any) -> Select[Any]:
     )
 
 
-def encounters(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+def encounters(s: DbSession, scope: Scope) -> tuple[list[str], Iterator[tuple[Any, ...]]]:
+    """Encounter rows as tuples (see ``_records``): JSON columns and timestamps as text."""
     stmt = _people(
         *ENCOUNTER_COLUMNS, raw_json(_E.components, "components"), raw_json(_E.model, "model"),
         raw_json(_E.reward, "reward"),
     ).where(scope.where()).order_by(_E.session_id, _E.trial_index)
-    return _stream(s, stmt, times_as_text=True)
+    return _records(s, stmt)
 
 
 def encounter_measures(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
@@ -262,15 +313,26 @@ def learning_updates(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
     return _stream(s, stmt)
 
 
-def step_times(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
-    """When each accepted submission arrived, in order (for the idle exclusion rule)."""
-    stmt = (
+def step_times(s: DbSession, scope: Scope) -> Iterator[tuple[int, list[datetime]]]:
+    """Per session (ascending id): when each accepted submission arrived, in order (for the
+    idle exclusion rule).  Grouped here from plain tuples: there are ~90 steps a session."""
+    stmt: Any = (
         select(Step.session_id, Step.created_at)
         .join(Session, Session.id == Step.session_id)
         .where(scope.where())
         .order_by(Step.session_id, Step.seq)
     )
-    return _stream(s, stmt)
+    _, records = _records(s, stmt)
+    current: int | None = None
+    times: list[datetime] = []
+    for sid, text in records:
+        if sid != current:
+            if current is not None:
+                yield current, times
+            current, times = sid, []
+        times.append(_datetime(text))  # type: ignore[arg-type]  # created_at is never null
+    if current is not None:
+        yield current, times
 
 
 def quiz_steps(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
