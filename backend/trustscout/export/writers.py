@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import json.encoder
 from collections.abc import Iterator
 from datetime import UTC, datetime
 from operator import itemgetter
@@ -76,14 +77,53 @@ class IsoTime(str):
     """A timestamp already in ISO 8601 UTC text (read as text from the database)."""
 
 
-def _json_native(v: Any) -> Any:
-    return v  # RawJSON is spliced into the row's JSON text below, unparsed
-
-
 #: Per column type, the conversion for the CSV and for the JSON file; ``None`` = as it is
-#: (the csv module writes None as an empty field, numbers with ``repr``).
-_CSV = {"boolean": _bool, "datetime": _iso_or_text, "json": _json_csv}
-_JSON = {"datetime": _iso_or_text}
+#: (the csv module writes None as an empty field, numbers with ``repr``).  A timestamp's
+#: text is the same in both files, so it is converted once, before the row is split in two.
+_CSV = {"boolean": _bool, "json": _json_csv}
+_BOTH = {"datetime": _iso_or_text}
+_BOOL_TEXT: dict[Any, str | None] = {True: "true", False: "false", None: None}
+
+
+_SEP = "\x00"  # never in encoded JSON: the encoder escapes control characters in strings
+
+
+class _RowEncoder:
+    """A row (values in column order) as the JSON object ``json.JSONEncoder(ensure_ascii=False)``
+    writes for ``dict(zip(names, values))`` — keys in order, separators ``, `` and ``: ``.
+
+    The C encoder encodes the values as one list with a separator that cannot occur in its
+    output; split there, the pieces go into a template holding the encoded keys, and stored
+    JSON text (``RawJSON``) replaces its piece unparsed.  A value that is itself a list or
+    object of two or more items adds separators of its own; then (the piece count tells) the
+    row is encoded as a dict, with the stored text spliced in for placeholders."""
+
+    def __init__(self, names: list[str], json_cols: list[int]) -> None:
+        self.names, self.n, self.json_cols = names, len(names), json_cols
+        self.plain = json.JSONEncoder(ensure_ascii=False).encode
+        make = json.encoder.c_make_encoder  # type: ignore[attr-defined]
+        base = json.JSONEncoder(ensure_ascii=False)
+        self.values = None if make is None else make(
+            None, base.default, json.encoder.encode_basestring, None, ": ", _SEP, False, False, True)  # type: ignore[attr-defined]
+        keys = [json.encoder.encode_basestring(n).replace("%", "%%") + ": %s" for n in names]  # type: ignore[attr-defined]
+        self.template = "{" + ", ".join(keys) + "}"
+        self.marks = {i: (f"\x00raw{i}\x00", json.dumps(f"\x00raw{i}\x00")) for i in json_cols}
+
+    def __call__(self, native: list[Any]) -> str:
+        raw = [(i, native[i]) for i in self.json_cols if isinstance(native[i], RawJSON)]
+        if self.values is not None:
+            text = "".join(self.values(native, 0))
+            pieces = text[1:-1].split(_SEP) if self.n else []
+            if len(pieces) == self.n:
+                for i, fragment in raw:
+                    pieces[i] = fragment
+                return self.template % tuple(pieces)
+        for i, _ in raw:
+            native[i] = self.marks[i][0]
+        text = self.plain(dict(zip(self.names, native, strict=True)))
+        for i, fragment in raw:
+            text = text.replace(self.marks[i][1], fragment, 1)
+        return text
 
 
 def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
@@ -92,45 +132,44 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
     The JSON is an array of objects, keys in column order, native types kept.
     """
     names = table.header
-    csv_conv = [(i, _CSV[c.type]) for i, c in enumerate(table.columns) if c.type in _CSV]
-    json_conv = [(i, _JSON[c.type]) for i, c in enumerate(table.columns) if c.type in _JSON]
+    both_conv = [(i, _BOTH[c.type]) for i, c in enumerate(table.columns) if c.type in _BOTH]
+    bool_cols = [i for i, c in enumerate(table.columns) if c.type == "boolean"]
     json_cols = [i for i, c in enumerate(table.columns) if c.type == "json"]
-    # Stored JSON text goes into the JSON file as it is: a placeholder string is dumped in its
-    # place and then replaced by the text (the NUL escapes cannot occur in real data).
-    marks = {i: (f"\x00raw{i}\x00", json.dumps(f"\x00raw{i}\x00")) for i in json_cols}
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\r\n")
     writer.writerow(names)
-    dumps = json.JSONEncoder(ensure_ascii=False).encode
-    parts: list[str] = ["["]
-    sep = "\n"
+    writerow = writer.writerow
+    dumps = _RowEncoder(names, json_cols)
+    parts: list[str] = []
+    lead = "[\n"  # before a chunk's first row: the array's opening, then the separator
     pick = itemgetter(*names) if len(names) > 1 else (lambda row: (row[names[0]],))
-    for n, row in enumerate(table.iter_rows(), start=1):
+    n = 0
+    for row in table.iter_rows():
+        n += 1
         try:
             native = list(pick(row))  # one C call for the whole row
         except KeyError:  # a row may leave a column out: it is missing
             native = [row.get(name) for name in names]
-        values = list(native)
-        for i, f in csv_conv:
-            values[i] = f(values[i])
-        writer.writerow(values)
-        for i, f in json_conv:
+        for i, f in both_conv:
             native[i] = f(native[i])
-        raw = []
+        values = native.copy()
+        for i in bool_cols:
+            v = values[i]
+            try:
+                values[i] = _BOOL_TEXT[v]
+            except (KeyError, TypeError):  # anything but a bool (or 0/1) or None
+                values[i] = _bool(v)
         for i in json_cols:
             v = native[i]
-            if isinstance(v, RawJSON):
-                native[i] = marks[i][0]
-                raw.append((marks[i][1], v))
-        text = dumps(dict(zip(names, native, strict=True)))
-        for mark, fragment in raw:
-            text = text.replace(mark, fragment, 1)
-        parts.append(sep + text)
-        sep = ",\n"
+            if v is not None:
+                values[i] = _json_text(v)
+        writerow(values)
+        parts.append(dumps(native))
         if n % CHUNK_ROWS == 0:
-            yield buf.getvalue().encode("utf-8"), "".join(parts).encode("utf-8")
+            yield buf.getvalue().encode("utf-8"), (lead + ",\n".join(parts)).encode("utf-8")
             buf.seek(0)
             buf.truncate()
             parts = []
-    parts.append("\n]\n")
-    yield buf.getvalue().encode("utf-8"), "".join(parts).encode("utf-8")
+            lead = ",\n"
+    tail = (lead + ",\n".join(parts) if parts else ("[" if n == 0 else "")) + "\n]\n"
+    yield buf.getvalue().encode("utf-8"), tail.encode("utf-8")

@@ -292,25 +292,26 @@ def encounter_measures(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
 
 
 def survey_responses(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
-    return _stream(s, _joined(SurveyResponse, scope, SurveyResponse.seq, SurveyResponse.shown_position))
+    """Survey answers; ``created_at`` as ISO text (it is only ever written out)."""
+    return _stream(s, _joined(SurveyResponse, scope, SurveyResponse.seq, SurveyResponse.shown_position), times_as_text=True)
 
 
 def events(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
-    return _stream(s, _joined(Event, scope, Event.id))
+    return _stream(s, _joined(Event, scope, Event.id), times_as_text=True)
 
 
 def questions(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
     stmt = _joined(Question, scope, Question.id).add_columns(
         Encounter.trial_index.label("trial_index")
     ).join(Encounter, Encounter.id == Question.encounter_id)
-    return _stream(s, stmt)
+    return _stream(s, stmt, times_as_text=True)
 
 
 def learning_updates(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
     stmt = _joined(LearningUpdate, scope, Encounter.trial_index).add_columns(
         Encounter.trial_index.label("trial_index"), Encounter.mission_index.label("mission_index")
     ).join(Encounter, Encounter.id == LearningUpdate.encounter_id)
-    return _stream(s, stmt)
+    return _stream(s, stmt, times_as_text=True)
 
 
 def step_times(s: DbSession, scope: Scope) -> Iterator[tuple[int, list[datetime]]]:
