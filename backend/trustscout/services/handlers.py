@@ -251,9 +251,9 @@ def encounter(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     enc.questions = questions
     presented = aware(enc.presented_at)
     enc.server_response_ms = (ctx.now - presented).total_seconds() * 1000 if presented else None
-    after_ids, learned = resolve_encounter(ctx, enc, choice)
+    after_ids, _ = resolve_encounter(ctx, enc, choice)
     trigger = probe_triggers(ctx.cfg, ctx.plan, pos.mission, pos.building,
-                             bool(enc.robot_correct), after_ids, learned)
+                             bool(enc.robot_correct), after_ids)
     if trigger:
         ctx.sess.flags = {**ctx.sess.flags, "probe_trigger": trigger}
     return "chosen", None, None

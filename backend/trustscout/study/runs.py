@@ -126,8 +126,14 @@ def _jsonable(value: Any) -> Any:
 
 def probe_triggers(
     cfg: StudyConfig, plan: Plan, mission_index: int, building: int, robot_correct: bool,
-    after_ids: tuple[str, ...] | list[str], learned: bool,
+    after_ids: tuple[str, ...] | list[str],
 ) -> list[str]:
+    """Why a trust probe follows this building: ``every_k``, ``robot_error``, ``learning``.
+
+    ``learning`` is the event "a learning explanation was shown" (after the outcome), not
+    "the robot learned": a learning robot learns at every building, and a probe after each
+    one would be a different study from the one configured.
+    """
     probes = cfg.flow.probes
     if probes is None or (plan.is_practice(mission_index) and not probes.in_practice):
         return []
@@ -136,7 +142,7 @@ def probe_triggers(
         out.append("every_k")
     if "robot_error" in probes.after and not robot_correct:
         out.append("robot_error")
-    if "learning" in probes.after and (learned or any(t in LEARNING_TEMPLATES for t in after_ids)):
+    if "learning" in probes.after and any(t in LEARNING_TEMPLATES for t in after_ids):
         out.append("learning")
     return out
 
