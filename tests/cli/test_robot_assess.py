@@ -3,6 +3,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 from trustscout.cli import main
 
@@ -96,7 +97,7 @@ def test_preview_shows_the_broken_camera_errors_and_acknowledgements(capsys):
 
 def test_an_invalid_config_exits_non_zero_naming_the_field(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text(open(CFG).read().replace("threat: nbc", "threat: gas", 1))
+    bad.write_text(Path(CFG).read_text().replace("threat: nbc", "threat: gas", 1))
     proc = subprocess.run(
         [sys.executable, "-m", "trustscout.cli", "study", "validate", str(bad)],
         capture_output=True,

@@ -99,6 +99,7 @@ def test_changing_the_prior_moves_the_decision_as_the_odds_say(weights, cam, mic
     # Gear iff posterior odds of a threat ≥ t / (1 − t), with t = G / L = 1/2 here:
     # Σ_threat prior(t)·L(t) ≥ prior(none)·L(none), computed exactly.
     from tests.support.models import TABLES_2016, model_2016
+
     from trustscout.domain.belief import posterior
 
     total = sum(weights.values())

@@ -103,3 +103,17 @@ def test_q_ratio_handles_zero_equal_and_negative_costs():
     neg = q_values({"gear": 3.0, "no_gear": 0.0}, 1.0)  # gear "costs" −2: a gain
     assert neg["kind"] == "difference" and neg["better"] == "gear" and neg["difference"] == "3.0"
     assert q_values({"gear": -2.0, "no_gear": -5.0}, 1.0)["ratio"] == "2.0"
+
+
+def test_data_and_q_texts_read_naturally_at_their_edges():
+    from trustscout.domain.explanation.learning_templates import LEARNING_TEMPLATES
+    from trustscout.domain.explanation.render import Explainer
+
+    ex = Explainer(LEARNING_TEMPLATES)
+    never = ex.render("data", {"safe": True, "data": {"visits": 7, "threat_present": 0}})
+    assert "not once (out of 7) was there actually a threat" in never
+    q = {"kind": "ratio", "ratio": "1.0", "better_phrase": "not wearing protective gear",
+         "worse_phrase": "wearing it", "better": "no_gear", "worse": "gear"}
+    assert ex.render("Q", {"q": q}) == (
+        "I currently estimate that not wearing protective gear is slightly better than wearing it."
+    )

@@ -13,7 +13,9 @@ from typing import Final
 
 #: "not wearing protective gear is about 3.2 times better than wearing it"
 _Q_CLAUSE = (
-    "{% if q.kind == 'ratio' %}{{ q.better_phrase }} is about {{ q.ratio }} times better than "
+    "{% if q.kind == 'ratio' and q.ratio == '1.0' %}{{ q.better_phrase }} is slightly better "
+    "than {{ q.worse_phrase }}"
+    "{% elif q.kind == 'ratio' %}{{ q.better_phrase }} is about {{ q.ratio }} times better than "
     "{{ q.worse_phrase }}"
     "{% elif q.kind == 'free' %}{{ q.better_phrase }} costs nothing, while {{ q.worse_phrase }} "
     "costs {{ q.cost[q.worse] }} points"
@@ -35,7 +37,10 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
     ),
     "data": (
         "{% if data.visits == 0 %}I have not yet searched a building where my sensors read like "
-        "this.{% elif safe %}I recommend going in without protective gear, because only "
+        "this.{% elif safe and data.threat_present == 0 %}I recommend going in without "
+        "protective gear, because not once (out of {{ data.visits }}) was there actually a "
+        "threat when my sensors read like this."
+        "{% elif safe %}I recommend going in without protective gear, because only "
         "{{ data.threat_present }} {{ 'time' if data.threat_present == 1 else 'times' }} (out of "
         "{{ data.visits }}) was there actually a threat when my sensors read like this."
         "{% else %}I recommend protective gear, because {{ data.threat_present }} "
