@@ -228,6 +228,11 @@ class Robot:
             self._matched = match_policy(self.spec, self.policy()[0], self._state["learning"])
         return self._matched
 
+    def communicated_model(self) -> ObservationModel:
+        """The sensor model the robot's explanations speak from: its own (possibly learned)
+        model, or for a model-free robot, which has none, the model policy matching chose."""
+        return self.matched().model if self.spec.mode == MODEL_FREE else self.model
+
     def recommend(self, readings: Readings) -> Action:
         """The recommendation alone (no texts, no exploration)."""
         clean = self.model.validate_readings(readings)

@@ -10,6 +10,7 @@ import hashlib
 from collections.abc import Callable
 from typing import Any
 
+from trustscout.domain.robot import Robot
 from trustscout.domain.sensors import ObservationModel
 from trustscout.services.context import Ctx
 from trustscout.services.errors import Invalid
@@ -132,13 +133,16 @@ def _add_response(ctx: Ctx, seq: int, sid: str, where: str, mission: int | None,
 
 
 def _robot_models(ctx: Ctx) -> tuple[ObservationModel, ObservationModel]:
-    """The robot's believed and the true sensor model at this moment."""
+    """The robot's believed and the true sensor model at this moment.
+
+    "Believed" is the model the robot's explanations speak from: for a model-free robot,
+    which keeps no sensor model, the one policy matching chose for its learned policy.
+    """
     run = repo.last_run(ctx.db, ctx.sess.id, practice=False) or repo.last_run(ctx.db, ctx.sess.id)
     if run is not None:
         setup = run_setup(ctx, run)
-        believed = ObservationModel.from_json(setup.spec.believed.sensors, setup.spec.believed.threats,
-                                              run.robot_state["believed"])
-        return believed, setup.true_model
+        robot = Robot.restore(setup.spec, run.robot_state)
+        return robot.communicated_model(), setup.true_model
     first_real = 1 if ctx.plan.practice else 0
     setup = setup_for(ctx.cfg, mission_levels(ctx.cfg, ctx.plan, ctx.cell, first_real))
     return setup.spec.believed, setup.true_model

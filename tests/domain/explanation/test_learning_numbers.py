@@ -117,3 +117,15 @@ def test_data_and_q_texts_read_naturally_at_their_edges():
     assert ex.render("Q", {"q": q}) == (
         "I currently estimate that not wearing protective gear is slightly better than wearing it."
     )
+
+
+def test_the_model_a_robot_speaks_from_is_its_own_or_the_matched_one():
+    # What a participant's sensor-reliability estimate is stored beside: a model-free robot
+    # keeps no sensor model, so it is the model policy matching chose (the one its O text reads).
+    mf, _ = trained("model_free")
+    assert mf.communicated_model() == mf.matched().model
+    text = mf.assess(READ, "Bank").explanations["O"]
+    miss = frac_percent(sum(mf.matched().model.p("camera", "armed", r) for r in ("false",)))
+    assert f"My camera misses armed gunmen {miss}% of the time" in text
+    mb, _ = trained("model_based")
+    assert mb.communicated_model() == mb.model
