@@ -211,12 +211,13 @@ def main(argv: list[str] | None = None) -> int:
         args.participants, args.over, args.think_min, args.think_max = 20, 5.0, 0.05, 0.2
         args.levels, args.per_level = [1, 4], 4
     kinds = ["sqlite", "postgres"] if args.db == "both" else [args.db]
-    results = [run_one(k, args) for k in kinds]
     out = ROOT / "var" / "bench"
     out.mkdir(parents=True, exist_ok=True)
-    suffix = "" if args.db == "both" else f"-{args.db}"
-    (out / f"load{suffix}.json").write_text(json.dumps({"machine": machine(), "results": results}, indent=2))
-    print(markdown(results, args.workers))
+    results = []
+    for kind in kinds:  # each database's figures are saved as soon as they are in
+        results.append(run_one(kind, args))
+        (out / f"load-{kind}.json").write_text(json.dumps({"machine": machine(), **results[-1]}, indent=2))
+        print(markdown(results[-1:], args.workers), flush=True)
     bad = [r for r in results if r.get("wave", {}).get("errors") or r.get("wave", {}).get("failed")]
     if not (args.no_faults or args.quick):
         print("faults: SIGKILL mid-run with 100 bots, then restart", file=sys.stderr)
