@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
 from sqlalchemy.orm import Session as Db
@@ -12,7 +12,7 @@ from trustscout.services.configs import cached, config_for
 from trustscout.services.errors import NotFound
 from trustscout.store import repo
 from trustscout.store.base import aware, utcnow
-from trustscout.store.models import Condition, Session
+from trustscout.store.models import Encounter, MissionRun, Session
 from trustscout.study.conditions import find_cell
 from trustscout.study.config.design import Cell
 from trustscout.study.config.schema import StudyConfig
@@ -31,6 +31,28 @@ class Ctx:
     plan: Plan
     cell: Cell | None
     now: datetime
+    # Rows this request has already loaded or created, so each is read (and its JSON
+    # columns decoded) once per request: mission runs by index, encounters by
+    # (mission, within).  Only found rows are kept; creators put new rows in.
+    runs: dict[int, MissionRun] = field(default_factory=dict)
+    encounters: dict[tuple[int, int], Encounter] = field(default_factory=dict)
+
+    def mission_run(self, mission_index: int) -> MissionRun | None:
+        run = self.runs.get(mission_index)
+        if run is None:
+            run = repo.mission_run(self.db, self.sess.id, mission_index)
+            if run is not None:
+                self.runs[mission_index] = run
+        return run
+
+    def encounter_at(self, mission_index: int, within: int) -> Encounter | None:
+        key = (mission_index, within)
+        enc = self.encounters.get(key)
+        if enc is None:
+            enc = repo.encounter_at(self.db, self.sess.id, mission_index, within)
+            if enc is not None:
+                self.encounters[key] = enc
+        return enc
 
     @property
     def pos(self) -> Position:
@@ -57,9 +79,9 @@ def load(db: Db, sess: Session, now: datetime | None = None) -> Ctx:
     cfg, plan = hit
     cell = None
     if sess.condition_id is not None:
-        cond = db.get(Condition, sess.condition_id)
-        assert cond is not None
-        cell = find_cell(cfg, cond.cell_id)
+        cell_id = repo.condition_cell(db, sess.condition_id)
+        assert cell_id is not None
+        cell = find_cell(cfg, cell_id)
     return Ctx(db, sess, cfg, plan, cell, now or utcnow())
 
 

@@ -161,7 +161,7 @@ def survey(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     mission = pos.mission if pos.phase in (P.MISSION_SURVEY, P.PROBE) else None
     after_trial = None
     if pos.phase == P.PROBE:
-        enc = repo.encounter_at(ctx.db, ctx.sess.id, pos.mission, pos.building)
+        enc = ctx.encounter_at(pos.mission, pos.building)
         after_trial = enc.trial_index if enc else None
     models = None
     failures = 0
@@ -226,7 +226,7 @@ def move(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
 
 
 def _current_encounter(ctx: Ctx, pos: Position) -> Encounter:
-    enc = repo.encounter_at(ctx.db, ctx.sess.id, pos.mission, pos.building)
+    enc = ctx.encounter_at(pos.mission, pos.building)
     assert enc is not None
     return enc
 
@@ -272,7 +272,7 @@ def outcome(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
         return "probe", None, None
     event = ctx.plan.sequence_event(pos)
     if event == "mission_done":
-        run = repo.mission_run(ctx.db, ctx.sess.id, pos.mission)
+        run = ctx.mission_run(pos.mission)
         if run is not None:
             run.ended_at = ctx.now
     return event, None, None

@@ -24,7 +24,7 @@ from trustscout.study.runs import (
 
 
 def ensure_run(ctx: Ctx, mission_index: int) -> MissionRun:
-    run = repo.mission_run(ctx.db, ctx.sess.id, mission_index)
+    run = ctx.mission_run(mission_index)
     if run is not None:
         return run
     cfg, plan = ctx.cfg, ctx.plan
@@ -42,7 +42,8 @@ def ensure_run(ctx: Ctx, mission_index: int) -> MissionRun:
         start_digest=Robot.restore(setup.spec, state).digest(), visited=[], started_at=ctx.now,
     )
     ctx.db.add(run)
-    ctx.db.flush()
+    ctx.db.flush()  # its id goes into the encounters created next
+    ctx.runs[mission_index] = run
     return run
 
 
@@ -67,7 +68,7 @@ def next_building(ctx: Ctx, run: MissionRun, within: int, chosen: int | None) ->
 
 
 def ensure_encounter(ctx: Ctx, mission_index: int, within: int, chosen: int | None = None) -> Encounter:
-    found = repo.encounter_at(ctx.db, ctx.sess.id, mission_index, within)
+    found = ctx.encounter_at(mission_index, within)
     if found is not None:
         return found
     cfg = ctx.cfg
@@ -99,8 +100,8 @@ def ensure_encounter(ctx: Ctx, mission_index: int, within: int, chosen: int | No
     )
     run.visited = [*run.visited, index]
     run.minutes = run.minutes + travel
-    ctx.db.add(enc)
-    ctx.db.flush()
+    ctx.db.add(enc)  # written at commit: nothing in this request needs its id
+    ctx.encounters[(mission_index, within)] = enc
     return enc
 
 
@@ -127,7 +128,7 @@ def outcome_of(enc: Encounter) -> dict[str, Any]:
 def resolve_encounter(ctx: Ctx, enc: Encounter, choice: str) -> tuple[list[str], bool]:
     """Apply the choice: the outcome, the robot's report and learning; the after-texts shown."""
     cfg = ctx.cfg
-    run = repo.mission_run(ctx.db, ctx.sess.id, enc.mission_index)
+    run = ctx.mission_run(enc.mission_index)
     assert run is not None
     setup = run_setup(ctx, run)
     mission = cfg.all_missions()[enc.mission_index]
@@ -151,5 +152,7 @@ def resolve_encounter(ctx: Ctx, enc: Encounter, choice: str) -> tuple[list[str],
     run.health_lost = run.health_lost + rec["health_lost"]
     update = learning_update(report)
     if update is not None:
+        if enc.id is None:  # created in this request (not yet written): it needs its id
+            ctx.db.flush()
         ctx.db.add(LearningUpdate(session_id=ctx.sess.id, encounter_id=enc.id, data=update))
     return list(after.ids), update is not None

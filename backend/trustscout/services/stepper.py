@@ -7,7 +7,6 @@ from typing import Any
 
 from trustscout.services.context import Ctx
 from trustscout.services.missions import ensure_encounter, ensure_run, run_setup
-from trustscout.store import repo
 from trustscout.store.models import Encounter, MissionRun
 from trustscout.study import steps
 from trustscout.study.flow import Phase, Position
@@ -79,7 +78,7 @@ def _render(ctx: Ctx, pos: Position) -> dict[str, Any]:
 
 def _mission_step(ctx: Ctx, pos: Position) -> dict[str, Any]:
     cfg, ph = ctx.cfg, pos.phase
-    run = repo.mission_run(ctx.db, ctx.sess.id, pos.mission)
+    run = ctx.mission_run(pos.mission)
     assert run is not None, "a mission step without its mission run"
     setup = run_setup(ctx, run)
     built = build_mission(cfg, cfg.all_missions()[pos.mission])
@@ -95,7 +94,7 @@ def _mission_step(ctx: Ctx, pos: Position) -> dict[str, Any]:
     if ph == P.MOVE:
         return {**base, "map": steps.map_block(built, run.visited, run.visited[-1] if run.visited else None),
                 "status": _status(ctx, run, pos.building + 1, n), "prompt": ui["move_prompt"]}
-    enc = repo.encounter_at(ctx.db, ctx.sess.id, pos.mission, pos.building)
+    enc = ctx.encounter_at(pos.mission, pos.building)
     assert enc is not None, "a building step without its encounter"
     base.update(map=steps.map_block(built, run.visited, enc.building_index),
                 building=steps.building_block(built, enc.building_index, pos.building + 1))

@@ -73,12 +73,17 @@ class Database:
         self.dialect = self.engine.dialect.name
         # No autoflush: services flush explicitly where a later query needs new rows, so a
         # request writes each changed row once, at commit.
-        self._writer = sessionmaker(self.engine, expire_on_commit=False, autoflush=False)
+        # Facts that never change once written (a version's content hash, a condition's
+        # cell), looked up by id: shared by this database's sessions (``Session.info``).
+        memo: dict[object, object] = {}
+        self._writer = sessionmaker(self.engine, expire_on_commit=False, autoflush=False,
+                                    info={"memo": memo})
         reader_engine = (
             self.engine.execution_options(sqlite_deferred=True)
             if self.dialect == "sqlite" else self.engine
         )
-        self._reader = sessionmaker(reader_engine, expire_on_commit=False, autoflush=False)
+        self._reader = sessionmaker(reader_engine, expire_on_commit=False, autoflush=False,
+                                    info={"memo": memo})
         self._write_lock: AbstractContextManager[object] = (
             threading.RLock() if self.dialect == "sqlite" else nullcontext()
         )

@@ -39,9 +39,37 @@ def version(db: Db, version_id: int) -> StudyVersion:
     return v
 
 
+def _memo(db: Db) -> dict[object, object]:
+    """Per-database memo of immutable facts (``Database`` puts it in ``Session.info``)."""
+    memo = db.info.get("memo")
+    return memo if isinstance(memo, dict) else {}
+
+
 def version_hash(db: Db, version_id: int) -> str | None:
-    """Only the content hash: cheap, so a parsed config can be taken from the cache."""
-    return db.scalar(select(StudyVersion.content_hash).where(StudyVersion.id == version_id))
+    """Only the content hash: cheap, so a parsed config can be taken from the cache.
+
+    Versions are immutable and never deleted, so the hash is read once per database.
+    """
+    memo, key = _memo(db), ("version_hash", version_id)
+    hit = memo.get(key)
+    if isinstance(hit, str):
+        return hit
+    found = db.scalar(select(StudyVersion.content_hash).where(StudyVersion.id == version_id))
+    if found is not None:
+        memo[key] = found
+    return found
+
+
+def condition_cell(db: Db, condition_id: int) -> str | None:
+    """A condition's cell id (conditions are immutable and never deleted: read once)."""
+    memo, key = _memo(db), ("condition_cell", condition_id)
+    hit = memo.get(key)
+    if isinstance(hit, str):
+        return hit
+    found = db.scalar(select(Condition.cell_id).where(Condition.id == condition_id))
+    if found is not None:
+        memo[key] = found
+    return found
 
 
 def versions(db: Db, study_id: int) -> list[StudyVersion]:
