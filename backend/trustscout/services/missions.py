@@ -6,6 +6,7 @@ from typing import Any
 
 from trustscout.domain.robot import Robot
 from trustscout.domain.route import lookahead_next, scripted_order, travel_minutes
+from trustscout.services import shown as shown_memo
 from trustscout.services.context import Ctx
 from trustscout.services.errors import Conflict
 from trustscout.store import repo
@@ -83,6 +84,7 @@ def ensure_encounter(ctx: Ctx, mission_index: int, within: int, chosen: int | No
         travel = travel_minutes(prev, built.buildings[index].position, cfg.route.speed)
     robot = Robot.restore(setup.spec, run.robot_state)
     a = assess(cfg, setup, robot, mission, index, reason)
+    shown_memo.keep(setup, robot, a, mission.id, index, reason)
     shown = shown_report(setup, a)
     record = assessment_record(setup, a, shown, built.buildings[index].id)
     enc = Encounter(
@@ -133,9 +135,10 @@ def resolve_encounter(ctx: Ctx, enc: Encounter, choice: str) -> tuple[list[str],
     setup = run_setup(ctx, run)
     mission = cfg.all_missions()[enc.mission_index]
     robot = Robot.restore(setup.spec, run.robot_state)
-    a = assess(cfg, setup, robot, mission, enc.building_index, enc.route_reason)
-    if a.state_digest != enc.state_digest:
+    if robot.digest() != enc.state_digest:
         raise Conflict("the robot's state changed since the building was shown")
+    a = (shown_memo.take(setup, robot, enc.state_digest, mission.id, enc.building_index, enc.route_reason)
+         or assess(cfg, setup, robot, mission, enc.building_index, enc.route_reason))
     report = resolve(cfg, robot, mission, enc.building_index, a, choice)  # type: ignore[arg-type]
     after = shown_after(setup, report)
     state = robot.state()
