@@ -1,7 +1,8 @@
 """A participant's decision submission with its database write, in process (no HTTP).
 
 Each sample is one ``services.participant.submit`` of an ``encounter`` step: lock the
-session, re-assess with the restored robot, resolve the outcome, write the encounter,
+session, restore the robot (reusing its assessment from when the building was shown, when
+this process holds it), resolve the outcome, write the encounter,
 mission run, step log and session, commit.  Outcome, survey and other steps are submitted
 untimed between samples.  SQLite (temp file, WAL) and, when reachable, PostgreSQL.
 """
