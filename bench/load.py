@@ -29,7 +29,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import uuid
 from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -37,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from tests.support.databases import postgres_database
 
 from bench.timing import machine
 from trustscout.sim.answers import AnswerKey
@@ -47,7 +47,6 @@ from trustscout.study.config import load_file
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "experiment_configs" / "demo.yaml"
-PG_ADMIN = "postgresql://postgres@127.0.0.1:5432/postgres"
 DECISION = "POST /steps encounter"
 
 
@@ -77,16 +76,8 @@ def database(kind: str, tmp: Path) -> Iterator[str]:
     if kind == "sqlite":
         yield f"sqlite:///{tmp / 'load.db'}"
         return
-    import psycopg
-
-    name = f"trustscout_load_{uuid.uuid4().hex[:8]}"
-    with psycopg.connect(PG_ADMIN, autocommit=True) as c:
-        c.execute(f'CREATE DATABASE "{name}"')
-    try:
-        yield f"postgresql+psycopg://postgres@127.0.0.1:5432/{name}"
-    finally:
-        with psycopg.connect(PG_ADMIN, autocommit=True) as c:
-            c.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    with postgres_database() as url:
+        yield url
 
 
 def latency_table(records: list[SessionRecord], wall: float) -> dict[str, Any]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from datetime import datetime
 
-from sqlalchemy import func, select, update
+from sqlalchemy import Select, func, select, update
 from sqlalchemy.orm import Session as Db
 
 from trustscout.store.models import (
@@ -50,23 +50,27 @@ def version_hash(db: Db, version_id: int) -> str | None:
 
     Versions are immutable and never deleted, so the hash is read once per database.
     """
-    memo, key = _memo(db), ("version_hash", version_id)
-    hit = memo.get(key)
-    if isinstance(hit, str):
-        return hit
-    found = db.scalar(select(StudyVersion.content_hash).where(StudyVersion.id == version_id))
-    if found is not None:
-        memo[key] = found
-    return found
+    return _immutable_scalar(
+        db, ("version_hash", version_id),
+        select(StudyVersion.content_hash).where(StudyVersion.id == version_id),
+    )
 
 
 def condition_cell(db: Db, condition_id: int) -> str | None:
     """A condition's cell id (conditions are immutable and never deleted: read once)."""
-    memo, key = _memo(db), ("condition_cell", condition_id)
+    return _immutable_scalar(
+        db, ("condition_cell", condition_id),
+        select(Condition.cell_id).where(Condition.id == condition_id),
+    )
+
+
+def _immutable_scalar(db: Db, key: tuple[str, int], stmt: Select[tuple[str]]) -> str | None:
+    """One text column of a row that never changes, read once per database (memoised)."""
+    memo = _memo(db)
     hit = memo.get(key)
     if isinstance(hit, str):
         return hit
-    found = db.scalar(select(Condition.cell_id).where(Condition.id == condition_id))
+    found = db.scalar(stmt)
     if found is not None:
         memo[key] = found
     return found
