@@ -26,6 +26,10 @@ class Player:
             """(prev) => {
                 const s = window.trustscout && window.trustscout.current();
                 if (!s || (prev !== null && s.seq === prev)) return false;
+                // app.js marks the step shown once its focus is placed; keys sent earlier could
+                // land on an element that then loses focus
+                const shown = document.getElementById("main").dataset.shown;
+                if (shown !== String(s.seq)) return false;
                 if (s.kind === "encounter") return document.querySelector("[data-template]") !== null;
                 return document.querySelector("main [data-kind]") !== null;
             }""",

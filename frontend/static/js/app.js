@@ -88,6 +88,7 @@ const ctx = {
 async function show(step) {
   current = step;
   busy = false;
+  delete main.dataset.shown;
   const render = RENDERERS[step.kind] || TERMINAL;
   const view = render(step, ctx);
   main.replaceChildren(view);
@@ -103,7 +104,9 @@ async function show(step) {
   window.scrollTo(0, 0);
   log.add("page", { seq: step.seq, kind: step.kind });
   await afterPaint();
-  if (view.onShown) view.onShown();
+  if (view.onShown) await view.onShown();
+  // Focus and timers are in place: the step is ready for input (tests wait for this mark).
+  if (current === step) main.dataset.shown = String(step.seq);
 }
 
 const MISSION_KINDS = { encounter: 1, outcome: 1, move: 1, prediction: 1 };
