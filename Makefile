@@ -18,7 +18,7 @@ $(VENV)/.installed: pyproject.toml
 run: install
 	$(BIN)/trustscout db upgrade
 	$(BIN)/trustscout study load experiment_configs/demo.yaml --activate
-	$(BIN)/trustscout serve --host $(HOST) --port $(PORT)
+	$(BIN)/trustscout serve --host $(HOST) --port $(PORT) --access-log
 
 test: install
 	$(BIN)/python -m pytest -q

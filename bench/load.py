@@ -8,9 +8,11 @@ demo study (its target N lifted so nobody is turned away):
 (b) saturation — bots with no think time at rising concurrency; requests/s and latency at
     each level, and the highest sustained rate.
 
-The bots run in this process (asyncio, one ``httpx.AsyncClient``), the server in another
-(``trustscout serve``), both on the same machine: the figures include the load generator's
-share of the two cores.  Results go to stdout as Markdown and to ``var/bench/load.json``.
+The bots run in this process (asyncio, with the lean HTTP client of ``trustscout.sim.wire``;
+``--client httpx`` for the simulate CLI's client), the server in another (``trustscout
+serve``), both on the same machine: the figures include the load generator's share of the
+two cores, and each run reports CPU milliseconds per request for the server, the bots and
+PostgreSQL, read from /proc.  Results go to stdout as Markdown and to ``var/bench/load.json``.
 
 (c) faults at full size — the SIGKILL-and-restart test with 100 bots
     (``tests/integration/test_faults_restart.py``; CI runs it with 20).
@@ -38,6 +40,7 @@ from typing import Any
 import yaml
 from tests.support.databases import postgres_database
 
+from bench.cpu import group_cpu, machine_busy, own_cpu, postgres_cpu
 from bench.timing import machine
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
@@ -105,32 +108,56 @@ def latency_table(records: list[SessionRecord], wall: float) -> dict[str, Any]:
     }
 
 
-def wave(url: str, slug: str, key: AnswerKey, n: int, over: float, think: tuple[float, float]) -> dict[str, Any]:
+class CpuMeter:
+    """CPU milliseconds per request, split by who spent them, over one measured run."""
+
+    def __init__(self, server_pgid: int, postgres: bool) -> None:
+        self.pgid, self.postgres = server_pgid, postgres
+
+    def read(self) -> tuple[float, float, float, float, float]:
+        busy, total = machine_busy()
+        return (group_cpu(self.pgid), own_cpu(), postgres_cpu() if self.postgres else 0.0, busy, total)
+
+    def per_request(self, before: tuple[float, ...], after: tuple[float, ...], requests: int) -> dict[str, float]:
+        d = [a - b for a, b in zip(after, before, strict=True)]
+        per = 1000 / max(requests, 1)
+        return {"server_ms": d[0] * per, "bots_ms": d[1] * per, "postgres_ms": d[2] * per,
+                "machine_busy": d[3] / d[4] if d[4] else 0.0}
+
+
+def wave(url: str, slug: str, key: AnswerKey, n: int, over: float, think: tuple[float, float],
+         meter: CpuMeter, lean: bool) -> dict[str, Any]:
     rng = random.Random(0)
     arrivals = sorted(rng.uniform(0, over) for _ in range(n))
     spec = RunSpec(url=url, study=slug, participants=n, concurrency=n, seed=1, retry_for=0.0)
-    t0 = time.perf_counter()
-    records = asyncio.run(run_bots(spec, key=key, arrivals=arrivals,
+    before, t0 = meter.read(), time.perf_counter()
+    records = asyncio.run(run_bots(spec, key=key, arrivals=arrivals, lean=lean,
                                    think=lambda r: think_between(think[0], think[1], r)))
     out = latency_table(records, time.perf_counter() - t0)
-    out.update(participants=n, arrival_seconds=over, think_seconds=list(think))
+    out.update(participants=n, arrival_seconds=over, think_seconds=list(think),
+               cpu=meter.per_request(before, meter.read(), out["requests"]))
     return out
 
 
-def saturation(url: str, slug: str, key: AnswerKey, levels: list[int], per_level: int) -> dict[str, Any]:
+def saturation(url: str, slug: str, key: AnswerKey, levels: list[int], per_level: int,
+               meter: CpuMeter, lean: bool) -> dict[str, Any]:
     steps = []
     for c in levels:
         spec = RunSpec(url=url, study=slug, participants=max(per_level, c), concurrency=c, seed=c, retry_for=0.0)
-        t0 = time.perf_counter()
-        records = asyncio.run(run_bots(spec, key=key))
+        before, t0 = meter.read(), time.perf_counter()
+        records = asyncio.run(run_bots(spec, key=key, lean=lean))
         table = latency_table(records, time.perf_counter() - t0)
         allq = [q.seconds * 1000 for r in records for q in r.requests]
         steps.append({"concurrency": c, "rps": table["rps"], "p50": pct(allq, 50), "p99": pct(allq, 99),
                       "decision_p99": table["endpoints"].get(DECISION, {}).get("p99"),
                       "errors": table["errors"], "completed": table["completed"],
-                      "participants": spec.participants})
+                      "participants": spec.participants,
+                      "cpu": meter.per_request(before, meter.read(), table["requests"])})
+        cpu = steps[-1]["cpu"]
         print(f"  concurrency {c:>3}: {table['rps']:.0f} req/s, p50 {steps[-1]['p50']:.1f} ms, "
-              f"p99 {steps[-1]['p99']:.1f} ms, errors {table['errors']}", file=sys.stderr)
+              f"p99 {steps[-1]['p99']:.1f} ms, errors {table['errors']}; CPU ms/request: server "
+              f"{cpu['server_ms']:.2f}, bots {cpu['bots_ms']:.2f}, postgres {cpu['postgres_ms']:.2f}; "
+              f"machine busy {cpu['machine_busy']:.0%}", file=sys.stderr)
     clean = [s for s in steps if s["errors"] == 0] or steps
     best = max(clean, key=lambda s: s["rps"])
     return {"levels": steps, "best": best}
@@ -147,12 +174,16 @@ def run_one(kind: str, args: argparse.Namespace) -> dict[str, Any]:
         key = AnswerKey.from_config(load_file(cfg_path))
         result: dict[str, Any] = {"database": kind}
         with LocalServer(url, workers=args.workers, log=tmp / "server.log") as srv:
+            assert srv.proc is not None
+            meter = CpuMeter(os.getpgid(srv.proc.pid), postgres=kind == "postgres")
+            lean = args.client == "lean"
             if not args.no_wave:
                 print(f"[{kind}] wave: {args.participants} participants over {args.over:g} s", file=sys.stderr)
-                result["wave"] = wave(srv.url, slug, key, args.participants, args.over, (args.think_min, args.think_max))
+                result["wave"] = wave(srv.url, slug, key, args.participants, args.over,
+                                      (args.think_min, args.think_max), meter, lean)
             if not args.no_saturation:
                 print(f"[{kind}] saturation", file=sys.stderr)
-                result["saturation"] = saturation(srv.url, slug, key, args.levels, args.per_level)
+                result["saturation"] = saturation(srv.url, slug, key, args.levels, args.per_level, meter, lean)
         return result
 
 
@@ -168,15 +199,22 @@ def markdown(results: list[dict[str, Any]], workers: int) -> str:
                       "| endpoint | n | p50 ms | p95 ms | p99 ms | errors |", "| --- | --- | --- | --- | --- | --- |"]
             for ep, r in w["endpoints"].items():
                 lines.append(f"| `{ep}` | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | {r['p99']:.1f} | {r['errors']} |")
-            lines.append("")
+            c = w["cpu"]
+            lines += ["", f"CPU per request: server {c['server_ms']:.2f} ms, bots {c['bots_ms']:.2f} ms, "
+                      f"postgres {c['postgres_ms']:.2f} ms; machine busy {c['machine_busy']:.0%}; "
+                      f"{w['rps']:.0f} req/s on average", ""]
         s = res.get("saturation")
         if s:
             lines += [f"**{res['database']}: saturation** (no think time)", "",
-                      "| concurrency | req/s | p50 ms | p99 ms | decision p99 ms | errors |",
-                      "| --- | --- | --- | --- | --- | --- |"]
+                      "| concurrency | req/s | p50 ms | p99 ms | decision p99 ms | errors "
+                      "| CPU ms/req server · bots · postgres | machine busy |",
+                      "| --- | --- | --- | --- | --- | --- | --- | --- |"]
             for lv in s["levels"]:
                 dp = "—" if lv["decision_p99"] is None else f"{lv['decision_p99']:.1f}"
-                lines.append(f"| {lv['concurrency']} | {lv['rps']:.0f} | {lv['p50']:.1f} | {lv['p99']:.1f} | {dp} | {lv['errors']} |")
+                c = lv["cpu"]
+                lines.append(f"| {lv['concurrency']} | {lv['rps']:.0f} | {lv['p50']:.1f} | {lv['p99']:.1f} | {dp} "
+                             f"| {lv['errors']} | {c['server_ms']:.2f} · {c['bots_ms']:.2f} · {c['postgres_ms']:.2f} "
+                             f"| {c['machine_busy']:.0%} |")
             b = s["best"]
             lines += ["", f"highest sustained: **{b['rps']:.0f} req/s** at concurrency {b['concurrency']} "
                       f"(p50 {b['p50']:.1f} ms, p99 {b['p99']:.1f} ms)", ""]
@@ -193,6 +231,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--levels", type=lambda s: [int(x) for x in s.split(",")], default=[1, 2, 4, 8, 16, 32, 64])
     p.add_argument("--per-level", type=int, default=40, help="Participants per saturation level.")
     p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--client", choices=["lean", "httpx"], default="lean",
+                   help="The bots' HTTP client: the lean one (default) or httpx, which costs the bots 3-8 ms CPU a request.")
     p.add_argument("--no-wave", action="store_true")
     p.add_argument("--no-saturation", action="store_true")
     p.add_argument("--no-faults", action="store_true", help="Skip the 100-bot SIGKILL run.")

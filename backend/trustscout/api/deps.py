@@ -1,4 +1,8 @@
-"""Dependencies routes declare: the database, the settings, the participant's token."""
+"""Dependencies routes declare: the database, the settings, the participant's token.
+
+All ``async``: FastAPI runs a plain ``def`` dependency on a worker thread, a hop that cost
+more than these lookups themselves.
+"""
 
 from __future__ import annotations
 
@@ -11,17 +15,17 @@ from trustscout.settings import Settings
 from trustscout.store.database import Database
 
 
-def get_db(request: Request) -> Database:
+async def get_db(request: Request) -> Database:
     db: Database = request.app.state.db
     return db
 
 
-def app_settings(request: Request) -> Settings:
+async def app_settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
 
 
-def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str:
+async def bearer_token(authorization: Annotated[str | None, Header()] = None) -> str:
     """The participant's token; a missing or malformed header is an unknown session (404)."""
     if not authorization or not authorization.lower().startswith("bearer "):
         raise NotFound("unknown session")

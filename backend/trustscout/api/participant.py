@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from trustscout.api.deps import DbDep, TokenDep
+from trustscout.api.offload import JSONBytes, offload
 from trustscout.api.schemas import (
     ArriveIn,
     ArriveOut,
@@ -35,44 +35,44 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 
 @router.get("/health", responses={503: ERRORS[503]})
 async def health(db: DbDep) -> dict[str, str]:
-    await run_in_threadpool(db.ping)
+    await offload(db.ping)
     return {"status": "ok"}
 
 
 @router.get("/studies/{slug}", response_model=StudyInfo, responses=ERRORS)
-async def study_info(slug: str, db: DbDep) -> dict[str, Any]:
-    return await run_in_threadpool(studies.public_info, db, slug)
+async def study_info(slug: str, db: DbDep) -> Response:
+    return JSONBytes(await offload(studies.public_info, db, slug))
 
 
 @router.post("/sessions", response_model=ArriveOut, responses=ERRORS)
-async def arrive(body: ArriveIn, db: DbDep) -> dict[str, Any]:
+async def arrive(body: ArriveIn, db: DbDep) -> Response:
     screen = body.screen.model_dump() if body.screen else None
     params = {k: str(v) for k, v in body.params.items()}
-    return await run_in_threadpool(flow.arrive, db, body.study, params, screen, body.test, body.simulated)
+    return JSONBytes(await offload(flow.arrive, db, body.study, params, screen, body.test, body.simulated))
 
 
 @router.get("/session", response_model=CurrentOut, responses=ERRORS)
-async def current(db: DbDep, token: TokenDep) -> dict[str, Any]:
-    return await run_in_threadpool(flow.current, db, token)
+async def current(db: DbDep, token: TokenDep) -> Response:
+    return JSONBytes(await offload(flow.current, db, token))
 
 
 @router.post("/session/steps", response_model=SubmitOut, responses=ERRORS)
-async def submit(body: SubmitIn, db: DbDep, token: TokenDep) -> dict[str, Any]:
-    return await run_in_threadpool(flow.submit, db, token, body.seq, body.kind, body.payload)
+async def submit(body: SubmitIn, db: DbDep, token: TokenDep) -> Response:
+    return JSONBytes(await offload(flow.submit, db, token, body.seq, body.kind, body.payload))
 
 
 @router.post("/session/questions", response_model=QuestionOut, responses=ERRORS)
-async def ask(body: QuestionIn, db: DbDep, token: TokenDep) -> dict[str, Any]:
-    return await run_in_threadpool(flow.ask, db, token, body.seq, body.question, body.client_time)
+async def ask(body: QuestionIn, db: DbDep, token: TokenDep) -> Response:
+    return JSONBytes(await offload(flow.ask, db, token, body.seq, body.question, body.client_time))
 
 
 @router.post("/session/events", status_code=204, responses=ERRORS)
 async def events(body: EventsIn, db: DbDep, token: TokenDep) -> Response:
     items = [e.model_dump() for e in body.events]
-    await run_in_threadpool(flow.events, db, token, items)
+    await offload(flow.events, db, token, items)
     return Response(status_code=204)
 
 
 @router.post("/session/withdraw", response_model=WithdrawOut, responses=ERRORS)
-async def withdraw(db: DbDep, token: TokenDep) -> dict[str, Any]:
-    return await run_in_threadpool(flow.withdraw, db, token)
+async def withdraw(db: DbDep, token: TokenDep) -> Response:
+    return JSONBytes(await offload(flow.withdraw, db, token))

@@ -1,4 +1,4 @@
-"""``trustscout serve [--host H] [--port P] [--workers N]``: run the web app with uvicorn."""
+"""``trustscout serve [--host H] [--port P] [--workers N] [--access-log]``: run the web app with uvicorn."""
 
 from __future__ import annotations
 
@@ -14,6 +14,9 @@ def register(sub: Any) -> None:
     p.add_argument("--port", type=int, default=8000)
     p.add_argument("--workers", type=int, default=1, help="Worker processes (default 1).")
     p.add_argument("--log-level", default="info")
+    p.add_argument("--access-log", action="store_true",
+                   help="Log every request (off by default: a line per request costs CPU a loaded "
+                        "server needs, and the reverse proxy keeps an access log in front of it).")
     p.set_defaults(func=serve)
 
 
@@ -31,8 +34,9 @@ def serve(args: argparse.Namespace) -> int:
     except ValidationError as exc:
         raise CommandError("; ".join(e["msg"].removeprefix("Value error, ") for e in exc.errors())) from None
     if args.workers == 1:
-        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level=args.log_level)
+        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level=args.log_level,
+                    access_log=args.access_log)
     else:
         uvicorn.run("trustscout.app:app_from_env", factory=True, host=args.host, port=args.port,
-                    workers=args.workers, log_level=args.log_level)
+                    workers=args.workers, log_level=args.log_level, access_log=args.access_log)
     return 0

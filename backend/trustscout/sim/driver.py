@@ -19,12 +19,14 @@ import random
 import secrets
 from collections.abc import Awaitable, Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import httpx
 
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import Bot, SessionRecord, Think, no_think
 from trustscout.sim.humans import make_model
+from trustscout.sim.wire import LeanClient
 
 
 @dataclass(frozen=True)
@@ -62,17 +64,22 @@ async def run_bots(
     arrivals: Sequence[float] | None = None,
     on_done: Callable[[SessionRecord], None] | None = None,
     transport: httpx.AsyncBaseTransport | None = None,
+    lean: bool = False,
 ) -> list[SessionRecord]:
-    """Play ``spec.participants`` sessions; records in participant order."""
+    """Play ``spec.participants`` sessions; records in participant order.
+
+    ``lean`` swaps httpx for :class:`trustscout.sim.wire.LeanClient` (plain http only), so
+    that a load benchmark measures the server rather than its own client.
+    """
     run_id = spec.run_id or secrets.token_hex(4)
     gate = asyncio.Semaphore(spec.concurrency)
     limits = httpx.Limits(max_connections=spec.concurrency, max_keepalive_connections=spec.concurrency)
     timeout = httpx.Timeout(30.0, connect=5.0)
     loop = asyncio.get_running_loop()
     start = loop.time()
-    async with httpx.AsyncClient(
-        base_url=spec.url, limits=limits, timeout=timeout, transport=transport
-    ) as client:
+    client_cm: Any = (LeanClient(spec.url, timeout=30.0, connect_timeout=5.0) if lean else
+                      httpx.AsyncClient(base_url=spec.url, limits=limits, timeout=timeout, transport=transport))
+    async with client_cm as client:
 
         async def one(i: int) -> SessionRecord:
             if arrivals is not None:

@@ -1,0 +1,47 @@
+"""Blocking service calls on a thread pool of our own, and their JSON responses.
+
+Why not ``run_in_threadpool`` and ``response_model`` on the participant API: under load the
+HTTP layer cost more CPU than the study engine.  anyio's per-call bookkeeping (cancel scope,
+capacity limiter) and FastAPI's validate-then-serialise of each returned dict together took
+about a fifth of the server's CPU per request, and a participant's step is already built by
+the engine in exactly the shape the schema documents.  ``loop.run_in_executor`` hands the
+call to a thread with a queue put, and orjson writes the body in one C call.  The response
+models stay on the routes for the OpenAPI document (and schemathesis checks the bodies
+against them).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, TypeVar
+
+import orjson
+from fastapi import Response
+
+T = TypeVar("T")
+
+#: Threads for database work.  Fewer than PostgreSQL's pool (10 + 20 overflow) so a burst
+#: queues here, where waiting is cheap, instead of timing out on a pool checkout.
+THREADS = 24
+_pool: ThreadPoolExecutor | None = None
+
+
+def _executor() -> ThreadPoolExecutor:
+    global _pool
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=THREADS, thread_name_prefix="trustscout-db")
+    return _pool
+
+
+async def offload(fn: Callable[..., T], *args: Any) -> T:
+    """``fn(*args)`` on a database thread, awaited without blocking the event loop."""
+    return await asyncio.get_running_loop().run_in_executor(_executor(), fn, *args)
+
+
+class JSONBytes(Response):
+    media_type = "application/json"
+
+    def render(self, content: Any) -> bytes:
+        return orjson.dumps(content)
