@@ -5,7 +5,7 @@ HTTP layer cost more CPU than the study engine.  anyio's per-call bookkeeping (c
 capacity limiter) and FastAPI's validate-then-serialise of each returned dict together took
 about a fifth of the server's CPU per request, and a participant's step is already built by
 the engine in exactly the shape the schema documents.  ``loop.run_in_executor`` hands the
-call to a thread with a queue put, and orjson writes the body in one C call.  The response
+call to a thread with a queue put, and orjson (``trustscout.json_codec``) writes the body in one C call.  The response
 models stay on the routes for the OpenAPI document (and schemathesis checks the bodies
 against them).
 """
@@ -17,8 +17,9 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, TypeVar
 
-import orjson
 from fastapi import Response
+
+from trustscout.json_codec import dumps_bytes
 
 T = TypeVar("T")
 
@@ -44,4 +45,4 @@ class JSONBytes(Response):
     media_type = "application/json"
 
     def render(self, content: Any) -> bytes:
-        return orjson.dumps(content)
+        return dumps_bytes(content)

@@ -8,15 +8,17 @@ pre-ping, so a dropped connection is replaced instead of failing the next reques
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Iterator
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
 from sqlalchemy import Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
+
+from trustscout import json_codec
+from trustscout.store.write_lock import WriteLock
 
 BUSY_TIMEOUT_S = 30.0
 
@@ -32,6 +34,8 @@ def normalise_url(url: str) -> str:
 def make_engine(url: str, **kwargs: Any) -> Engine:
     url = normalise_url(url)
     parsed = make_url(url)
+    kwargs.setdefault("json_serializer", json_codec.dumps)
+    kwargs.setdefault("json_deserializer", json_codec.loads)
     if parsed.get_backend_name() == "sqlite":
         if parsed.database and parsed.database != ":memory:":
             Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
@@ -84,8 +88,8 @@ class Database:
         )
         self._reader = sessionmaker(reader_engine, expire_on_commit=False, autoflush=False,
                                     info={"memo": memo})
-        self._write_lock: AbstractContextManager[object] = (
-            threading.RLock() if self.dialect == "sqlite" else nullcontext()
+        self._write_lock: WriteLock | None = (
+            WriteLock(make_url(self.url).database) if self.dialect == "sqlite" else None
         )
 
     @property
@@ -94,10 +98,9 @@ class Database:
 
     @contextmanager
     def write(self) -> Iterator[Session]:
-        # SQLite has one writer at a time.  Threads of this process queue on a lock rather
-        # than in SQLite's busy handler, which sleeps in growing steps and made the p99 of a
-        # loaded server 10× its median; other processes still meet the busy timeout.
-        with self._write_lock, self._writer() as s, s.begin():
+        # SQLite has one writer at a time: writers queue on store.write_lock (threads and
+        # worker processes alike) rather than in SQLite's sleeping busy handler.
+        with self._write_lock.held() if self._write_lock else nullcontext(), self._writer() as s, s.begin():
             yield s
 
     @contextmanager
