@@ -68,6 +68,16 @@ def next_building(ctx: Ctx, run: MissionRun, within: int, chosen: int | None) ->
     return scripted_order(built)[within], "planned"
 
 
+def _trial_index(ctx: Ctx, mission_index: int, within: int) -> int:
+    """How many encounters the session had before this one.  Buildings are met one after
+    another, so when this request has just resolved the previous building of the mission,
+    its index + 1 is that count without asking the database."""
+    prev = ctx.encounters.get((mission_index, within - 1)) if within > 0 else None
+    if prev is not None and prev.trial_index is not None:
+        return prev.trial_index + 1
+    return repo.encounter_count(ctx.db, ctx.sess.id)
+
+
 def ensure_encounter(ctx: Ctx, mission_index: int, within: int, chosen: int | None = None) -> Encounter:
     found = ctx.encounter_at(mission_index, within)
     if found is not None:
@@ -88,7 +98,7 @@ def ensure_encounter(ctx: Ctx, mission_index: int, within: int, chosen: int | No
     shown = shown_report(setup, a)
     record = assessment_record(setup, a, shown, built.buildings[index].id)
     enc = Encounter(
-        session_id=ctx.sess.id, mission_run_id=run.id, trial_index=repo.encounter_count(ctx.db, ctx.sess.id),
+        session_id=ctx.sess.id, mission_run_id=run.id, trial_index=_trial_index(ctx, mission_index, within),
         mission_index=mission_index, within_index=within, practice=run.practice,
         building_index=index, building_id=built.buildings[index].id,
         building_name=built.buildings[index].name, route_reason=reason, travel_minutes=travel,
