@@ -15,6 +15,7 @@ offsets (a wave: ``arrivals[i]`` seconds after the start).  Each bot has its own
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import random
 import secrets
 from collections.abc import Awaitable, Callable, Sequence
@@ -77,15 +78,20 @@ async def run_bots(
     timeout = httpx.Timeout(30.0, connect=5.0)
     loop = asyncio.get_running_loop()
     start = loop.time()
-    client_cm: Any = (LeanClient(spec.url, timeout=30.0, connect_timeout=5.0) if lean else
-                      httpx.AsyncClient(base_url=spec.url, limits=limits, timeout=timeout, transport=transport))
-    async with client_cm as client:
+    # httpx: one pooled client for all bots.  Lean: a client per bot, so each participant has
+    # its own keep-alive connection, as each browser does; that is also what lets the kernel
+    # spread participants over several server workers.
+    shared: Any = (contextlib.nullcontext() if lean else
+                   httpx.AsyncClient(base_url=spec.url, limits=limits, timeout=timeout, transport=transport))
+    async with shared as pooled:
 
         async def one(i: int) -> SessionRecord:
             if arrivals is not None:
                 await asyncio.sleep(max(0.0, start + arrivals[i] - loop.time()))
             async with gate:
                 rng = random.Random(f"{spec.seed}:{i}")
+                own = LeanClient(spec.url, timeout=30.0, connect_timeout=5.0) if lean else None
+                client = own if own is not None else pooled
                 bot = Bot(
                     client,
                     spec.study,
@@ -96,7 +102,11 @@ async def run_bots(
                     think=think(random.Random(f"think:{spec.seed}:{i}")) if think else no_think,
                     retry_for=spec.retry_for,
                 )
-                record = await bot.run()
+                try:
+                    record = await bot.run()
+                finally:
+                    if own is not None:
+                        await own.aclose()
             if on_done is not None:
                 on_done(record)
             return record
