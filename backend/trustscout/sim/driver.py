@@ -29,6 +29,10 @@ from trustscout.sim.bot import Bot, SessionRecord, Think, no_think
 from trustscout.sim.humans import make_model
 from trustscout.sim.wire import LeanClient
 
+#: Below ``trustscout serve``'s keep-alive (75 s), so a bot never reuses a socket the server
+#: is about to close; a server with a shorter one closes it first, and the client retries.
+KEEP_ALIVE_S = 60.0
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -90,7 +94,7 @@ async def run_bots(
                 await asyncio.sleep(max(0.0, start + arrivals[i] - loop.time()))
             async with gate:
                 rng = random.Random(f"{spec.seed}:{i}")
-                own = LeanClient(spec.url, timeout=30.0, connect_timeout=5.0) if lean else None
+                own = LeanClient(spec.url, timeout=30.0, connect_timeout=5.0, keepalive=KEEP_ALIVE_S) if lean else None
                 client = own if own is not None else pooled
                 bot = Bot(
                     client,
