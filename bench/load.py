@@ -8,11 +8,13 @@ demo study (its target N lifted so nobody is turned away):
 (b) saturation — bots with no think time at rising concurrency; requests/s and latency at
     each level, and the highest sustained rate.
 
-The bots run in this process (asyncio, with the lean HTTP client of ``trustscout.sim.wire``;
-``--client httpx`` for the simulate CLI's client), the server in another (``trustscout
-serve``), both on the same machine: the figures include the load generator's share of the
+The bots run in this process (asyncio, with the lean HTTP client of ``trustscout.sim.wire``,
+one keep-alive connection per bot as each browser has; ``--client httpx`` for the simulate
+CLI's shared httpx pool), the server in another (``trustscout serve``), both on the same machine: the figures include the load generator's share of the
 two cores, and each run reports CPU milliseconds per request for the server, the bots and
-PostgreSQL, read from /proc.  Results go to stdout as Markdown and to ``var/bench/load.json``.
+PostgreSQL, read from /proc (PostgreSQL's figure counts only backends alive at both readings,
+so in a wave, where connections come and go, it is a lower bound).  Results go to stdout as
+Markdown and to ``var/bench/load-<database>.json``; ``--workers N`` sets the server's workers.
 
 (c) faults at full size — the SIGKILL-and-restart test with 100 bots
     (``tests/integration/test_faults_restart.py``; CI runs it with 20).
