@@ -1,8 +1,9 @@
 """Property-based fuzzing of the participant API from its own OpenAPI schema (schemathesis).
 
 Every generated request — valid or not, with a real participant's token on the session
-endpoints — must get a non-500 answer, and every error answer must carry a message
-(``detail``).  Runs against a real server over a real SQLite database.
+endpoints — must get a non-500 answer, every error answer must carry a message (``detail``), and
+every answer must match the response schema the OpenAPI document declares (the routes
+return pre-serialised JSON, so FastAPI no longer checks that for them).  Runs against a real server over a real SQLite database.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from schemathesis.checks import not_a_server_error
+from schemathesis.specs.openapi.checks import content_type_conformance, response_schema_conformance
 
 from tests.support.databases import fresh_database, load_config
 from tests.support.server import serving
@@ -73,6 +75,7 @@ def test_no_input_gives_a_500_and_every_error_says_why(method: str, path: str, l
     @settings(max_examples=EXAMPLES, deadline=None, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
     def fuzz(case) -> None:  # type: ignore[no-untyped-def]
-        case.call_and_validate(base_url=url, headers=headers, checks=[not_a_server_error, error_has_message])
+        case.call_and_validate(base_url=url, headers=headers, checks=[not_a_server_error, error_has_message,
+                                                                 response_schema_conformance, content_type_conformance])
 
     fuzz()
