@@ -7,37 +7,34 @@ second" alone cannot say who ran out of CPU; CPU milliseconds per request, per s
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 TICK = os.sysconf("SC_CLK_TCK")
 
 
-def group_cpu(pgid: int) -> float:
-    """utime + stime of every live process in process group ``pgid`` (server and workers)."""
-    total = 0
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid:  # fields after the name: state ppid pgrp ...
-            total += int(fields[11]) + int(fields[12])
-    return total / TICK
-
-
-def postgres_cpu() -> float:
-    """utime + stime of every process named ``postgres`` (the backends serving the test)."""
-    total = 0
+def _processes() -> Iterator[tuple[str, list[str]]]:
+    """(name, the stat fields after the name) of every live process."""
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
             text = stat.read_text()
         except OSError:
-            continue
-        name = text[text.index("(") + 1:text.rindex(")")]
-        if name.startswith("postgres"):
-            fields = text.rsplit(")", 1)[1].split()
-            total += int(fields[11]) + int(fields[12])
-    return total / TICK
+            continue  # it exited while we looked
+        yield text[text.index("(") + 1:text.rindex(")")], text.rsplit(")", 1)[1].split()
+
+
+def _ticks(fields: list[str]) -> int:
+    return int(fields[11]) + int(fields[12])  # utime + stime, in ticks
+
+
+def group_cpu(pgid: int) -> float:
+    """utime + stime of every live process in process group ``pgid`` (server and workers)."""
+    return sum(_ticks(f) for _, f in _processes() if int(f[2]) == pgid) / TICK  # fields: state ppid pgrp ...
+
+
+def postgres_cpu() -> float:
+    """utime + stime of every process named ``postgres`` (the backends serving the test)."""
+    return sum(_ticks(f) for name, f in _processes() if name.startswith("postgres")) / TICK
 
 
 def own_cpu() -> float:

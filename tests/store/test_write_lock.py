@@ -152,12 +152,14 @@ WAITER = """
 """
 
 
-def test_a_second_process_enters_only_after_the_holder_releases(tmp_path: Path) -> None:
+def _hold_while_another_asks(tmp_path: Path, asker: str) -> tuple[float, float, float, float]:
+    """A HOLDER process takes the lock for 0.5 s; ``asker`` (a script printing its asked and
+    entered times) starts while it holds it.  Returns (held, released, asked, entered)."""
     db_file, marker, asking = tmp_path / "x.db", tmp_path / "holding", tmp_path / "asking"
     holder = _spawn(HOLDER, db_file, marker, asking, 0.5)
     try:
         _wait_for(marker)
-        waiter = _spawn(WAITER, db_file, asking)
+        waiter = _spawn(asker, db_file, asking)
         try:
             h_in, h_out = map(float, _finish(holder).split())
             w_asked, w_in = map(float, _finish(waiter).split())
@@ -167,6 +169,11 @@ def test_a_second_process_enters_only_after_the_holder_releases(tmp_path: Path) 
     finally:
         holder.kill()
         holder.wait()
+    return h_in, h_out, w_asked, w_in
+
+
+def test_a_second_process_enters_only_after_the_holder_releases(tmp_path: Path) -> None:
+    h_in, h_out, w_asked, w_in = _hold_while_another_asks(tmp_path, WAITER)
     assert w_asked < h_out  # it really asked while the lock was held...
     assert w_in >= h_out  # ...and got in only once it was released: no overlap
     assert h_in < h_out
@@ -190,21 +197,8 @@ DB_WRITER = """
 
 
 def test_database_write_in_another_process_queues_on_the_lock(tmp_path: Path) -> None:
-    db_file, marker, asking = tmp_path / "x.db", tmp_path / "holding", tmp_path / "asking"
-    db = _counter_db(db_file)
-    holder = _spawn(HOLDER, db_file, marker, asking, 0.5)  # the lock only, no SQLite lock
-    try:
-        _wait_for(marker)
-        writer = _spawn(DB_WRITER, db_file, asking)
-        try:
-            _h_in, h_out = map(float, _finish(holder).split())
-            w_asked, w_in = map(float, _finish(writer).split())
-        finally:
-            writer.kill()
-            writer.wait()
-    finally:
-        holder.kill()
-        holder.wait()
+    db = _counter_db(tmp_path / "x.db")
+    _h_in, h_out, w_asked, w_in = _hold_while_another_asks(tmp_path, DB_WRITER)  # the lock only, no SQLite lock
     assert w_asked < h_out <= w_in
     assert _count(db) == 1
     db.dispose()

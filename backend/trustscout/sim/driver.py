@@ -94,8 +94,7 @@ async def run_bots(
                 await asyncio.sleep(max(0.0, start + arrivals[i] - loop.time()))
             async with gate:
                 rng = random.Random(f"{spec.seed}:{i}")
-                own = LeanClient(spec.url, timeout=30.0, connect_timeout=5.0, keepalive=KEEP_ALIVE_S) if lean else None
-                client = own if own is not None else pooled
+                client = LeanClient(spec.url, timeout=30.0, connect_timeout=5.0, keepalive=KEEP_ALIVE_S) if lean else pooled
                 bot = Bot(
                     client,
                     spec.study,
@@ -109,8 +108,8 @@ async def run_bots(
                 try:
                     record = await bot.run()
                 finally:
-                    if own is not None:
-                        await own.aclose()
+                    if lean:
+                        await client.aclose()
             if on_done is not None:
                 on_done(record)
             return record

@@ -18,12 +18,13 @@ participant submissions are idempotent by seq, so a retry can never record a ste
 from __future__ import annotations
 
 import asyncio
-import json as jsonlib
 import time
 from typing import Any
 from urllib.parse import urlsplit
 
 import httpx
+
+from trustscout import json_codec
 
 
 class Response:
@@ -41,7 +42,7 @@ class Response:
         return self.content.decode("utf-8", "replace")
 
     def json(self) -> Any:
-        return jsonlib.loads(self.content)
+        return json_codec.loads(self.content)
 
 
 class _Conn:
@@ -97,7 +98,7 @@ class LeanClient:
 
     async def request(self, method: str, path: str, json: Any = None,
                       headers: dict[str, str] | None = None) -> Response:
-        body = b"" if json is None else jsonlib.dumps(json, separators=(",", ":")).encode()
+        body = b"" if json is None else json_codec.dumps_bytes(json)
         lines = [f"{method} {self.prefix}{path} HTTP/1.1", f"Host: {self._host_header}",
                  f"Content-Length: {len(body)}"]
         if json is not None:

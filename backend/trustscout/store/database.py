@@ -8,8 +8,8 @@ pre-ping, so a dropped connection is replaced instead of failing the next reques
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager, nullcontext
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -88,8 +88,8 @@ class Database:
         )
         self._reader = sessionmaker(reader_engine, expire_on_commit=False, autoflush=False,
                                     info={"memo": memo})
-        self._write_lock: WriteLock | None = (
-            WriteLock(make_url(self.url).database) if self.dialect == "sqlite" else None
+        self._write_lock: Callable[[], AbstractContextManager[object]] = (
+            WriteLock(make_url(self.url).database).held if self.dialect == "sqlite" else nullcontext
         )
 
     @property
@@ -100,7 +100,7 @@ class Database:
     def write(self) -> Iterator[Session]:
         # SQLite has one writer at a time: writers queue on store.write_lock (threads and
         # worker processes alike) rather than in SQLite's sleeping busy handler.
-        with self._write_lock.held() if self._write_lock else nullcontext(), self._writer() as s, s.begin():
+        with self._write_lock(), self._writer() as s, s.begin():
             yield s
 
     @contextmanager
