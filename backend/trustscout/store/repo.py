@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from datetime import datetime
 
-from sqlalchemy import Select, func, select, update
+from sqlalchemy import Select, bindparam, func, select, update
 from sqlalchemy.orm import Session as Db
 
 from trustscout.store.models import (
@@ -50,27 +50,25 @@ def version_hash(db: Db, version_id: int) -> str | None:
 
     Versions are immutable and never deleted, so the hash is read once per database.
     """
-    return _immutable_scalar(
-        db, ("version_hash", version_id),
-        select(StudyVersion.content_hash).where(StudyVersion.id == version_id),
-    )
+    return _immutable_scalar(db, ("version_hash", version_id), _VERSION_HASH, version_id)
 
 
 def condition_cell(db: Db, condition_id: int) -> str | None:
     """A condition's cell id (conditions are immutable and never deleted: read once)."""
-    return _immutable_scalar(
-        db, ("condition_cell", condition_id),
-        select(Condition.cell_id).where(Condition.id == condition_id),
-    )
+    return _immutable_scalar(db, ("condition_cell", condition_id), _CONDITION_CELL, condition_id)
 
 
-def _immutable_scalar(db: Db, key: tuple[str, int], stmt: Select[tuple[str]]) -> str | None:
+_VERSION_HASH = select(StudyVersion.content_hash).where(StudyVersion.id == bindparam("id"))
+_CONDITION_CELL = select(Condition.cell_id).where(Condition.id == bindparam("id"))
+
+
+def _immutable_scalar(db: Db, key: tuple[str, int], stmt: Select[tuple[str]], row_id: int) -> str | None:
     """One text column of a row that never changes, read once per database (memoised)."""
     memo = _memo(db)
     hit = memo.get(key)
     if isinstance(hit, str):
         return hit
-    found = db.scalar(stmt)
+    found = db.scalar(stmt, {"id": row_id})
     if found is not None:
         memo[key] = found
     return found
@@ -91,12 +89,26 @@ def conditions(db: Db, version_id: int) -> dict[str, Condition]:
     return {c.cell_id: c for c in rows}
 
 
+# The participant API's per-request lookups, built once with bound parameters: building a
+# statement (its comparisons and cache key) cost more than running it on SQLite.
+_BY_TOKEN = (select(Session).join(SessionToken, SessionToken.session_id == Session.id)
+             .where(SessionToken.token_hash == bindparam("token_hash")))
+_BY_TOKEN_FOR_UPDATE = _BY_TOKEN.with_for_update(of=Session)
+_STEP = select(Step).where(Step.session_id == bindparam("sid"), Step.seq == bindparam("seq"))
+_RUN = select(MissionRun).where(MissionRun.session_id == bindparam("sid"),
+                                MissionRun.mission_index == bindparam("mission"))
+_RUNS = select(MissionRun).where(MissionRun.session_id == bindparam("sid"))
+_LAST_RUN_LATEST = _RUNS.order_by(MissionRun.mission_index.desc()).limit(1)
+_LAST_RUN_OF_KIND_LATEST = (_RUNS.where(MissionRun.practice == bindparam("practice"))
+                            .order_by(MissionRun.mission_index.desc()).limit(1))
+_ENCOUNTER = select(Encounter).where(Encounter.session_id == bindparam("sid"),
+                                     Encounter.mission_index == bindparam("mission"),
+                                     Encounter.within_index == bindparam("within"))
+_ENCOUNTER_COUNT = select(func.count(Encounter.id)).where(Encounter.session_id == bindparam("sid"))
+
+
 def session_by_token(db: Db, token_hash: str, for_update: bool = False) -> Session | None:
-    q = (select(Session).join(SessionToken, SessionToken.session_id == Session.id)
-         .where(SessionToken.token_hash == token_hash))
-    if for_update:
-        q = q.with_for_update(of=Session)
-    return db.scalar(q)
+    return db.scalar(_BY_TOKEN_FOR_UPDATE if for_update else _BY_TOKEN, {"token_hash": token_hash})
 
 
 def identity(db: Db, study_id: int, platform: str, external_id: str) -> Identity | None:
@@ -141,29 +153,25 @@ def counted_total(db: Db, study_id: int) -> int:
 
 
 def step_record(db: Db, session_id: int, seq: int) -> Step | None:
-    return db.scalar(select(Step).where(Step.session_id == session_id, Step.seq == seq))
+    return db.scalar(_STEP, {"sid": session_id, "seq": seq})
 
 
 def mission_run(db: Db, session_id: int, mission_index: int) -> MissionRun | None:
-    return db.scalar(select(MissionRun).where(MissionRun.session_id == session_id,
-                                              MissionRun.mission_index == mission_index))
+    return db.scalar(_RUN, {"sid": session_id, "mission": mission_index})
 
 
 def last_run(db: Db, session_id: int, practice: bool | None = None) -> MissionRun | None:
-    q = select(MissionRun).where(MissionRun.session_id == session_id)
-    if practice is not None:
-        q = q.where(MissionRun.practice.is_(practice))
-    return db.scalar(q.order_by(MissionRun.mission_index.desc()).limit(1))
+    if practice is None:
+        return db.scalar(_LAST_RUN_LATEST, {"sid": session_id})
+    return db.scalar(_LAST_RUN_OF_KIND_LATEST, {"sid": session_id, "practice": practice})
 
 
 def encounter_at(db: Db, session_id: int, mission_index: int, within: int) -> Encounter | None:
-    return db.scalar(select(Encounter).where(Encounter.session_id == session_id,
-                                             Encounter.mission_index == mission_index,
-                                             Encounter.within_index == within))
+    return db.scalar(_ENCOUNTER, {"sid": session_id, "mission": mission_index, "within": within})
 
 
 def encounter_count(db: Db, session_id: int) -> int:
-    return int(db.scalar(select(func.count(Encounter.id)).where(Encounter.session_id == session_id)) or 0)
+    return int(db.scalar(_ENCOUNTER_COUNT, {"sid": session_id}) or 0)
 
 
 def encounters(db: Db, session_id: int) -> list[Encounter]:
