@@ -13,7 +13,6 @@ initialisation — its POMDP-style explanations read the model that policy match
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from trustscout.domain.belief import posterior
-from trustscout.domain.canonical import digest
+from trustscout.domain.canonical import canonical_json, copy_json, digest
 from trustscout.domain.decision import Decision, Threshold, choose, decide, threshold
 from trustscout.domain.explanation.context import assessment_context, sensor_reliability
 from trustscout.domain.explanation.learning_context import learning_context, update_context
@@ -141,7 +140,7 @@ def robot_correct(recommendation: Action, threat: ThreatId) -> bool:
 class Robot:
     def __init__(self, spec: RobotSpec, state: Mapping[str, Any]) -> None:
         self.spec = spec
-        self._state: dict[str, Any] = copy.deepcopy(dict(state))
+        self._state: dict[str, Any] = copy_json(dict(state))
         self._rng = np.random.Generator(np.random.PCG64())
         self._rng.bit_generator.state = state["rng"]
         self._load_model()
@@ -173,7 +172,7 @@ class Robot:
         return cls(spec, state)
 
     def state(self) -> dict[str, Any]:
-        out = copy.deepcopy(self._state)
+        out: dict[str, Any] = copy_json(self._state)
         out["rng"] = self._rng.bit_generator.state
         return out
 
@@ -190,13 +189,11 @@ class Robot:
         return section
 
     def _load_model(self) -> None:
-        self.model = ObservationModel.from_json(
-            self.spec.believed.sensors, self.spec.believed.threats, self._state["believed"]
-        )
-        self.reward = self.spec.reward.with_compliance(self._state["compliance"])
+        derived = _derived(self.spec, self._state["believed"], self._state["compliance"])
+        self._derived = derived
+        self.model, self.reward, self._reliability = derived.model, derived.reward, derived.reliability
         self._policy_cache: tuple[PolicyMap, Node, Action | None, list[str]] | None = None
         self._matched: Matched | None = None
-        self._reliability = sensor_reliability(self.model, self.spec.threats)
 
     # -- reasoning -----------------------------------------------------------------------
     def policy_map(self) -> dict[str, Action | None]:
@@ -217,9 +214,14 @@ class Robot:
         For a model-free robot this is the learned Q policy.
         """
         if self._policy_cache is None:
-            policy = self.policy_map()
-            tree, action, clauses = _tree(tuple(policy.items()), self.model.sensors)
-            self._policy_cache = (policy, tree, action, list(clauses))
+            shared = self._derived.policy if self.spec.mode != MODEL_FREE else None
+            if shared is None:
+                policy = self.policy_map()
+                tree, action, clauses = _tree(tuple(policy.items()), self.model.sensors)
+                shared = (policy, tree, action, clauses)
+                if self.spec.mode != MODEL_FREE:  # a POMDP policy follows from the model alone
+                    self._derived.policy = shared
+            self._policy_cache = (dict(shared[0]), shared[1], shared[2], list(shared[3]))
         return self._policy_cache
 
     def matched(self) -> Matched:
@@ -365,6 +367,38 @@ class Robot:
 
 
 _TREES: dict[tuple[Any, ...], tuple[Node, Action | None, tuple[str, ...]]] = {}
+
+
+@dataclass
+class _Derived:
+    """What follows from a spec, a believed model and a compliance alone."""
+
+    spec: RobotSpec  # held so that ``id(spec)`` in the key cannot be reused while cached
+    model: ObservationModel
+    reward: RewardModel
+    reliability: list[dict[str, Any]]
+    policy: tuple[PolicyMap, Node, Action | None, tuple[str, ...]] | None = None
+
+
+#: Shared by every robot restored with the same spec, model and compliance.  A robot is
+#: restored from its stored state on every request (twice per building); a static robot's
+#: model never changes, and a learning robot's changes once per building, so parsing the
+#: model, its reliabilities and (for a POMDP robot) the policy over every reading
+#: combination were recomputed from identical inputs on nearly every request.
+_DERIVED: dict[tuple[int, str, float], _Derived] = {}
+
+
+def _derived(spec: RobotSpec, believed: Mapping[str, Any], compliance: float) -> _Derived:
+    key = (id(spec), canonical_json(believed), compliance)
+    hit = _DERIVED.get(key)
+    if hit is None or hit.spec is not spec:
+        model = ObservationModel.from_json(spec.believed.sensors, spec.believed.threats, believed)
+        hit = _Derived(spec, model, spec.reward.with_compliance(compliance),
+                       sensor_reliability(model, spec.threats))
+        if len(_DERIVED) > 4096:
+            _DERIVED.clear()
+        _DERIVED[key] = hit
+    return hit
 
 
 def _tree(policy: tuple[tuple[str, Action | None], ...], sensors: tuple[Sensor, ...]) -> tuple[Node, Action | None, tuple[str, ...]]:

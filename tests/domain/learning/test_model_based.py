@@ -118,3 +118,18 @@ def test_state_round_trips_with_learning_data():
     assert again.digest() == robot.digest()
     assert again.assess(READ, "x").explanations == robot.assess(READ, "x").explanations
     assert LearningSpec("none").learns is False
+
+
+def test_robots_restored_from_the_same_state_do_not_share_what_one_of_them_learns():
+    """Robots restored with the same model share its parsed form and policy (a cache): one
+    robot's learning must not change what another, still at the old state, believes."""
+    spec = learning_spec("model_based")
+    start = Robot.fresh(spec, 0).state()
+    learner, bystander = Robot.restore(spec, start), Robot.restore(spec, start)
+    assert bystander.assess(READ, "Bank").recommendation == "no_gear"
+    run_armed(learner, 40)
+    assert learner.assess(READ, "Bank").recommendation == "gear"
+    assert bystander.model.to_json() == TABLES_2016
+    assert bystander.assess(READ, "Bank").recommendation == "no_gear"
+    assert Robot.restore(spec, start).assess(READ, "Bank").recommendation == "no_gear"
+    assert "camera misses armed gunmen 5%" in Robot.restore(spec, start).assess(READ, "Bank").explanations["O"]
