@@ -20,7 +20,7 @@ from trustscout.services.handlers import HANDLERS
 from trustscout.services.stepper import enter, render
 from trustscout.store import repo
 from trustscout.store.database import Database
-from trustscout.store.models import Event, Question, SessionToken, Step
+from trustscout.store.models import Event, Question, SessionToken
 from trustscout.study.flow import TERMINAL, IllegalStep, Phase, Position, fire, start
 
 STATUS_OF = {Phase.COMPLETION: "completed", Phase.DECLINED: "declined",
@@ -131,8 +131,8 @@ def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str) 
     sess.last_activity_at = ctx.now
     move_to(ctx, nxt, chosen)
     response = {"step": sess.current_step, "result": result}
-    s.add(Step(session_id=sess.id, seq=seq, kind=kind, payload_hash=phash,
-               payload=_stored_payload(payload), response=response, created_at=ctx.now))
+    repo.add_step(s, session_id=sess.id, seq=seq, kind=kind, payload_hash=phash,
+                  payload=_stored_payload(payload), response=response, created_at=ctx.now)
     return response
 
 

@@ -57,7 +57,9 @@ class Session(Base):
     position: Mapped[dict[str, Any]] = mapped_column(default=dict)
     #: The seq the next submission must carry.
     seq: Mapped[int] = mapped_column(Integer, default=1)
-    current_step: Mapped[dict[str, Any]] = mapped_column(default=dict)
+    #: The rendered step (a few kB of JSON).  Deferred: a submission replaces it without
+    #: reading it, so only the requests that send it back load it.
+    current_step: Mapped[dict[str, Any]] = mapped_column(default=dict, deferred=True)
     world_seed: Mapped[int]
     robot_seed: Mapped[int]
     simulated: Mapped[bool] = mapped_column(Boolean, default=False)

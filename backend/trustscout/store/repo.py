@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Any
 
-from sqlalchemy import Select, bindparam, func, select, update
+from sqlalchemy import Select, bindparam, func, insert, select, update
 from sqlalchemy.orm import Session as Db
+from sqlalchemy.orm import defer
 
 from trustscout.store.models import (
     Condition,
@@ -101,9 +103,16 @@ _RUNS = select(MissionRun).where(MissionRun.session_id == bindparam("sid"))
 _LAST_RUN_LATEST = _RUNS.order_by(MissionRun.mission_index.desc()).limit(1)
 _LAST_RUN_OF_KIND_LATEST = (_RUNS.where(MissionRun.practice == bindparam("practice"))
                             .order_by(MissionRun.mission_index.desc()).limit(1))
-_ENCOUNTER = select(Encounter).where(Encounter.session_id == bindparam("sid"),
-                                     Encounter.mission_index == bindparam("mission"),
-                                     Encounter.within_index == bindparam("within"))
+# An encounter's analysis record (the assessment's numbers, the client's timings) is written
+# for exports and replay; the participant's requests never read it back, so their lookup
+# leaves it unloaded (it loads on first access all the same).
+_RECORD_ONLY = (Encounter.readings, Encounter.belief, Encounter.values, Encounter.components,
+                Encounter.model, Encounter.shown_text, Encounter.prediction_client, Encounter.client,
+                Encounter.viewport, Encounter.questions, Encounter.reward)
+_ENCOUNTER = (select(Encounter).where(Encounter.session_id == bindparam("sid"),
+                                      Encounter.mission_index == bindparam("mission"),
+                                      Encounter.within_index == bindparam("within"))
+              .options(*(defer(c) for c in _RECORD_ONLY)))
 _ENCOUNTER_COUNT = select(func.count(Encounter.id)).where(Encounter.session_id == bindparam("sid"))
 
 
@@ -150,6 +159,15 @@ def counted_total(db: Db, study_id: int) -> int:
     return int(db.scalar(select(func.count(Session.id)).where(
         Session.study_id == study_id, Session.status.in_(COUNTED),
         Session.simulated.is_(False), Session.test.is_(False))) or 0)
+
+
+_STEP_INSERT = insert(Step.__table__)
+
+
+def add_step(db: Db, **values: Any) -> None:
+    """Append to the idempotency log now, as one Core INSERT: nothing in the request reads
+    the row back, and the ORM's unit of work cost several times the statement itself."""
+    db.execute(_STEP_INSERT, values)
 
 
 def step_record(db: Db, session_id: int, seq: int) -> Step | None:
