@@ -214,12 +214,13 @@ class Robot:
         For a model-free robot this is the learned Q policy.
         """
         if self._policy_cache is None:
-            shared = self._derived.policy if self.spec.mode != MODEL_FREE else None
+            pomdp = self.spec.mode != MODEL_FREE  # a POMDP policy follows from the model alone
+            shared = self._derived.policy if pomdp else None
             if shared is None:
                 policy = self.policy_map()
                 tree, action, clauses = _tree(tuple(policy.items()), self.model.sensors)
                 shared = (policy, tree, action, clauses)
-                if self.spec.mode != MODEL_FREE:  # a POMDP policy follows from the model alone
+                if pomdp:
                     self._derived.policy = shared
             self._policy_cache = (dict(shared[0]), shared[1], shared[2], list(shared[3]))
         return self._policy_cache
@@ -391,7 +392,7 @@ _DERIVED: dict[tuple[int, str, float], _Derived] = {}
 def _derived(spec: RobotSpec, believed: Mapping[str, Any], compliance: float) -> _Derived:
     key = (id(spec), canonical_json(believed), compliance)
     hit = _DERIVED.get(key)
-    if hit is None or hit.spec is not spec:
+    if hit is None:
         model = ObservationModel.from_json(spec.believed.sensors, spec.believed.threats, believed)
         hit = _Derived(spec, model, spec.reward.with_compliance(compliance),
                        sensor_reliability(model, spec.threats))

@@ -47,6 +47,10 @@ def _memo(db: Db) -> dict[object, object]:
     return memo if isinstance(memo, dict) else {}
 
 
+_VERSION_HASH = select(StudyVersion.content_hash).where(StudyVersion.id == bindparam("id"))
+_CONDITION_CELL = select(Condition.cell_id).where(Condition.id == bindparam("id"))
+
+
 def version_hash(db: Db, version_id: int) -> str | None:
     """Only the content hash: cheap, so a parsed config can be taken from the cache.
 
@@ -58,10 +62,6 @@ def version_hash(db: Db, version_id: int) -> str | None:
 def condition_cell(db: Db, condition_id: int) -> str | None:
     """A condition's cell id (conditions are immutable and never deleted: read once)."""
     return _immutable_scalar(db, ("condition_cell", condition_id), _CONDITION_CELL, condition_id)
-
-
-_VERSION_HASH = select(StudyVersion.content_hash).where(StudyVersion.id == bindparam("id"))
-_CONDITION_CELL = select(Condition.cell_id).where(Condition.id == bindparam("id"))
 
 
 def _immutable_scalar(db: Db, key: tuple[str, int], stmt: Select[tuple[str]], row_id: int) -> str | None:
