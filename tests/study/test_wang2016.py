@@ -14,7 +14,7 @@ from trustscout.study.config import load_file
 from trustscout.study.encounter import assess, visit_order
 from trustscout.study.robot_factory import build_mission, robot_setup
 
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "reference" / "wang2016_missions.json"
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "wang2016_missions.json"
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_missions_have_the_2016_structure(cfg):
 
 
 def test_the_config_matches_the_reference_stimuli(cfg):
-    if not REFERENCE.exists():  # the reference lives beside the repo; the YAML is the copy we ship
+    if not REFERENCE.exists():
         pytest.fail(f"reference stimuli not found at {REFERENCE}")
     ref = json.loads(REFERENCE.read_text())["missions"]
     rename = {"NBCsensor": "nbc"}
