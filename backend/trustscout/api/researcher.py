@@ -12,8 +12,9 @@ from typing import Any
 from fastapi import APIRouter, Request
 from starlette.concurrency import run_in_threadpool
 
+from trustscout.services import access
 from trustscout.services import console as views
-from trustscout.store import console_reads
+from trustscout.web.console_access import Viewer
 from trustscout.web.console_auth import Researcher
 
 router = APIRouter(prefix="/api/v1/researcher", tags=["researcher"])
@@ -21,14 +22,11 @@ router = APIRouter(prefix="/api/v1/researcher", tags=["researcher"])
 
 @router.get("/studies")
 async def study_list(request: Request, user: Researcher) -> list[dict[str, Any]]:
-    def load() -> list[dict[str, Any]]:
-        with request.app.state.db.read() as s:
-            return console_reads.studies(s)
-
-    return await run_in_threadpool(load)
+    """The studies this researcher may see, each with their ``role`` in it."""
+    return await run_in_threadpool(access.studies_for, request.app.state.db, user.researcher_id)
 
 
 @router.get("/studies/{slug}/monitor")
-async def monitor(request: Request, slug: str, user: Researcher) -> dict[str, Any]:
+async def monitor(request: Request, slug: str, user: Viewer) -> dict[str, Any]:
     """Sessions in progress: step kind and seq, mission and building, last activity, idle flag."""
     return await run_in_threadpool(views.monitor, request.app.state.db, slug)

@@ -13,6 +13,8 @@ def register(ss: Any) -> None:
     ld = ss.add_parser("load", help="Store a config as a new version (no new version if unchanged).")
     ld.add_argument("file")
     ld.add_argument("--activate", action="store_true", help="Make it the version new participants get.")
+    ld.add_argument("--owner", metavar="EMAIL",
+                    help="This researcher becomes an owner of the study (without it only site admins see it).")
     ld.set_defaults(func=load)
     vs = ss.add_parser("versions", help="List a study's stored versions.")
     vs.add_argument("slug")
@@ -32,6 +34,7 @@ def _db() -> Any:
 
 def load(args: argparse.Namespace) -> int:
     from trustscout.services import studies
+    from trustscout.services.errors import Invalid
 
     try:
         text = Path(args.file).read_text(encoding="utf-8")
@@ -39,12 +42,14 @@ def load(args: argparse.Namespace) -> int:
         raise CommandError(f"cannot read {args.file}: {exc.strerror}") from None
     db = _db()
     try:
-        r = studies.load(db, text, args.file, activate=args.activate)
+        r = studies.load(db, text, args.file, activate=args.activate, owner=args.owner)
+    except Invalid as exc:
+        raise CommandError("; ".join(m for _, m in exc.problems) + "; nothing was stored") from None
     finally:
         db.dispose()
     what = "stored as new version" if r.created else "unchanged: already version"
     print(f"study {r.slug!r}: {what} {r.number} ({r.content_hash[:12]})"
-          + ("; active" if r.active else ""))
+          + ("; active" if r.active else "") + (f"; owner {args.owner}" if args.owner else ""))
     return 0
 
 

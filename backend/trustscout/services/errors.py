@@ -26,3 +26,7 @@ class Invalid(ServiceError):
     def __init__(self, problems: Sequence[tuple[tuple[str | int, ...], str]]) -> None:
         self.problems = list(problems)
         super().__init__("; ".join(f"{'.'.join(map(str, loc))}: {m}" for loc, m in self.problems))
+
+
+class Forbidden(ServiceError):
+    """The researcher may see the study but their role does not allow this (403)."""

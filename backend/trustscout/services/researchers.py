@@ -28,6 +28,7 @@ from argon2.exceptions import InvalidHashError, VerificationError
 
 from trustscout.services.errors import Invalid
 from trustscout.store import researchers as repo
+from trustscout.store import roles
 from trustscout.store.base import aware, utcnow
 from trustscout.store.database import Database
 from trustscout.store.models import Researcher
@@ -84,7 +85,9 @@ def hash_password(password: str) -> str:
     return _hasher.hash(password)
 
 
-def create(db: Database, email: str, password: str, actor: str = "cli") -> int:
+def create(db: Database, email: str, password: str, actor: str = "cli", admin: bool = False) -> int:
+    """A console account.  The first account on a database, and any created with ``admin``,
+    is a site admin (sees and manages every study: ``services.access``)."""
     email = email.strip()
     problems: list[tuple[tuple[str | int, ...], str]] = []
     if not EMAIL.match(email):
@@ -96,10 +99,11 @@ def create(db: Database, email: str, password: str, actor: str = "cli") -> int:
     with db.write() as s:
         if repo.by_email(s, email) is not None:
             raise Invalid([(("email",), f"a researcher {email!r} already exists")])
-        r = Researcher(email=email, password_hash=hash_password(password), failed_logins=0)
+        admin = admin or roles.researcher_count(s) == 0
+        r = Researcher(email=email, password_hash=hash_password(password), failed_logins=0, is_admin=admin)
         s.add(r)
         s.flush()
-        repo.audit(s, actor, "researcher.create", email)
+        repo.audit(s, actor, "researcher.create", email, {"admin": admin})
         return r.id
 
 

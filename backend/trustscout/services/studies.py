@@ -12,11 +12,12 @@ from typing import Any
 
 from trustscout.domain.canonical import digest
 from trustscout.services.configs import config_for
-from trustscout.services.errors import NotFound
+from trustscout.services import access
+from trustscout.services.errors import Forbidden, Invalid, NotFound
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.database import Database
-from trustscout.store.models import AuditLog, Condition, Study, StudyVersion
+from trustscout.store.models import AuditLog, Condition, Researcher, Study, StudyVersion
 from trustscout.study.conditions import cells
 from trustscout.study.config import parse_text
 
@@ -40,15 +41,31 @@ def config_json(text: str, filename: str) -> tuple[dict[str, Any], str, str]:
 
 
 def load(db: Database, text: str, source: str = "", activate: bool = False,
-         actor: str = "cli") -> Loaded:
+         actor: str = "cli", owner: str | None = None, researcher_id: int | None = None) -> Loaded:
+    """Store ``text`` as a version of its study.  ``owner`` (an email, from the command line)
+    becomes an owner of the study.  ``researcher_id`` (the console's uploader) becomes the
+    owner of a new study, and must be an owner (or site admin) of an existing one."""
     data, content_hash, slug = config_json(text, source or "<config>")
     now = utcnow()
     with db.write() as s:
         study = repo.study_by_slug(s, slug)
+        if study is not None and researcher_id is not None:
+            try:
+                access.require_in(s, researcher_id, slug, "owner")
+            except (NotFound, Forbidden):
+                raise Invalid([(("slug",), f"the slug {slug!r} is taken by a study you are not an owner of; "
+                                           "choose another slug, or ask its owners to load this version")]) from None
+        new = study is None
         if study is None:
             study = Study(slug=slug, title=str(data["title"]), status="draft", created_at=now)
             s.add(study)
             s.flush()
+        if owner is not None:
+            access.grant_in(s, study, access.researcher_in(s, owner), "owner", actor, reason="study load --owner")
+        elif new and researcher_id is not None:
+            uploader = s.get(Researcher, researcher_id)
+            if uploader is not None:
+                access.grant_in(s, study, uploader, "owner", actor, reason="uploaded the study")
         version = repo.version_by_hash(s, study.id, content_hash)
         created = version is None
         if version is None:

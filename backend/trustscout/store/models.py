@@ -19,10 +19,10 @@ from trustscout.store.models_session import (
     SessionToken,
     Step,
 )
-from trustscout.store.models_study import AuditLog, Condition, Researcher, Study, StudyVersion
+from trustscout.store.models_study import AuditLog, Condition, Researcher, Study, StudyRole, StudyVersion
 
 __all__ = [
     "Assignment", "AuditLog", "Base", "Condition", "Consent", "Encounter", "Event", "Identity",
     "LearningUpdate", "MissionRun", "Participant", "Question", "Researcher", "ResearcherSession", "Session",
-    "SessionToken", "Step", "Study", "StudyVersion", "SurveyResponse",
+    "SessionToken", "Step", "Study", "StudyRole", "StudyVersion", "SurveyResponse",
 ]

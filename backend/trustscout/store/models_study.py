@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import ForeignKey, Integer, String, Text, UniqueConstraint
+from sqlalchemy import Boolean, ForeignKey, Integer, String, Text, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from trustscout.store.base import Base, utcnow
@@ -68,6 +68,22 @@ class Researcher(Base):
     locked_until: Mapped[datetime | None] = mapped_column(nullable=True)
     last_login_at: Mapped[datetime | None] = mapped_column(nullable=True)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    #: Site admin: sees and manages every study, grants roles on any (see services.access).
+    is_admin: Mapped[bool] = mapped_column(Boolean, default=False)
+
+
+class StudyRole(Base):
+    """One researcher's role in one study: owner | analyst | viewer (services.access)."""
+
+    __tablename__ = "study_role"
+    __table_args__ = (UniqueConstraint("study_id", "researcher_id"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    study_id: Mapped[int] = mapped_column(Integer, ForeignKey("study.id"), index=True)
+    researcher_id: Mapped[int] = mapped_column(Integer, ForeignKey("researcher.id"), index=True)
+    role: Mapped[str] = mapped_column(String(16))
+    granted_by: Mapped[str] = mapped_column(String(320), default="")
+    granted_at: Mapped[datetime] = mapped_column(default=utcnow)
 
 
 class AuditLog(Base):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import func, select
+from sqlalchemy import func, or_, select
 from sqlalchemy.orm import Session as Db
 
 from trustscout.store.models import AuditLog, Researcher
@@ -36,8 +36,13 @@ def audit(db: Db, actor: str, action: str, target: str = "", details: dict[str, 
     db.add(entry)
 
 
-def audit_entries(db: Db, limit: int = 200, target: str | None = None) -> list[AuditLog]:
+def audit_entries(db: Db, limit: int = 200, target: str | None = None,
+                  targets: list[str] | None = None, actor: str | None = None) -> list[AuditLog]:
+    """The newest entries; with ``targets``/``actor``, only those about one of ``targets`` or
+    made by ``actor`` (what a researcher who is not a site admin sees)."""
     q = select(AuditLog).order_by(AuditLog.id.desc()).limit(limit)
     if target is not None:
         q = q.where(AuditLog.target == target)
+    if targets is not None:
+        q = q.where(or_(AuditLog.target.in_(targets), AuditLog.actor == (actor or "")))
     return list(db.scalars(q))

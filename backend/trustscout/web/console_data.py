@@ -15,6 +15,8 @@ from trustscout.services import analysis, robot_texts
 from trustscout.services import console as views
 from trustscout.services.errors import NotFound
 from trustscout.store import researchers as audit_repo
+from trustscout.services import access
+from trustscout.web.console_access import Analyst, Owner
 from trustscout.web.console_auth import PREFIX, Researcher
 from trustscout.web.console_render import render
 
@@ -27,7 +29,7 @@ def _note(request: Request, actor: str, action: str, slug: str, details: dict[st
 
 
 @router.get("/studies/{slug}/export.zip")
-async def export_zip(request: Request, slug: str, user: Researcher,
+async def export_zip(request: Request, slug: str, user: Analyst,
                      include_simulated: bool = False, include_test: bool = False) -> Response:
     """The same archive as ``trustscout export``, streamed as it is written."""
     db = request.app.state.db
@@ -44,7 +46,7 @@ async def export_zip(request: Request, slug: str, user: Researcher,
 
 
 @router.get("/studies/{slug}/payments.csv")
-async def payments_csv(request: Request, slug: str, user: Researcher, list: str = "bonus") -> Response:
+async def payments_csv(request: Request, slug: str, user: Owner, list: str = "bonus") -> Response:
     """``list`` = bonus (``PID,amount`` lines), approve or screen_out (one id per line)."""
     db = request.app.state.db
     body = await run_in_threadpool(payments.payments_csv, db, slug, list)
@@ -54,7 +56,7 @@ async def payments_csv(request: Request, slug: str, user: Researcher, list: str 
 
 
 @router.get("/studies/{slug}/summary", response_class=HTMLResponse)
-async def summary(request: Request, slug: str, user: Researcher,
+async def summary(request: Request, slug: str, user: Analyst,
                   include_simulated: bool = False, include_test: bool = False) -> Response:
     data = await run_in_threadpool(analysis.summary, request.app.state.db, slug, include_simulated, include_test)
     table = await run_in_threadpool(views.flow, request.app.state.db, slug)
@@ -64,7 +66,7 @@ async def summary(request: Request, slug: str, user: Researcher,
 
 
 @router.get("/studies/{slug}/plots/{name}.svg")
-async def plot(request: Request, slug: str, name: str, user: Researcher,
+async def plot(request: Request, slug: str, name: str, user: Analyst,
                include_simulated: bool = False, include_test: bool = False) -> Response:
     if name not in analysis.PLOTS:
         raise NotFound(f"no plot {name!r}")
@@ -74,7 +76,7 @@ async def plot(request: Request, slug: str, name: str, user: Researcher,
 
 
 @router.get("/studies/{slug}/explorer", response_class=HTMLResponse)
-async def explorer(request: Request, slug: str, user: Researcher) -> Response:
+async def explorer(request: Request, slug: str, user: Analyst) -> Response:
     view = await run_in_threadpool(views.study_view, request.app.state.db, slug)
     cfg = view.config
     if cfg is None:
@@ -105,9 +107,14 @@ async def explorer(request: Request, slug: str, user: Researcher) -> Response:
 
 @router.get("/audit", response_class=HTMLResponse)
 async def audit_page(request: Request, user: Researcher) -> Response:
+    """A site admin sees every entry; others the entries about studies where they are
+    analyst or owner, and their own actions."""
+    db = request.app.state.db
+
     def load() -> list[Any]:
-        with request.app.state.db.read() as s:
-            return audit_repo.audit_entries(s)
+        targets, actor = access.audit_scope(db, user.researcher_id)
+        with db.read() as s:
+            return audit_repo.audit_entries(s, targets=targets, actor=actor)
 
     return render(request, "audit.html", entries=await run_in_threadpool(load))
 

@@ -11,20 +11,21 @@ from starlette.concurrency import run_in_threadpool
 
 from trustscout.services import console as views
 from trustscout.services import privacy
-from trustscout.web.console_auth import PREFIX, Changing, Researcher
+from trustscout.web.console_access import Analyst, OwnerForm
+from trustscout.web.console_auth import PREFIX
 from trustscout.web.console_render import render
 
 router = APIRouter(prefix=PREFIX, include_in_schema=False)
 
 
 @router.get("/studies/{slug}/participants", response_class=HTMLResponse)
-async def participants(request: Request, slug: str, user: Researcher) -> Response:
+async def participants(request: Request, slug: str, user: Analyst) -> Response:
     rows = await run_in_threadpool(views.participant_list, request.app.state.db, slug)
     return render(request, "participants.html", slug=slug, rows=rows)
 
 
 @router.get("/studies/{slug}/participants/{code}", response_class=HTMLResponse)
-async def timeline(request: Request, slug: str, code: str, user: Researcher) -> Response:
+async def timeline(request: Request, slug: str, code: str, user: Analyst) -> Response:
     data = await run_in_threadpool(views.timeline, request.app.state.db, slug, code)
     return render(request, "timeline.html", slug=slug, t=data)
 
@@ -40,7 +41,7 @@ def _erase(request: Request, slug: str, external_id: str, action: str, actor: st
 
 @router.post("/studies/{slug}/erase", response_class=HTMLResponse)
 async def erase(
-    request: Request, slug: str, user: Changing,
+    request: Request, slug: str, user: OwnerForm,
     external_id: Annotated[str, Form(max_length=200)] = "",
     confirm: Annotated[str, Form(max_length=200)] = "",
     action: Annotated[str, Form(max_length=20)] = "",
@@ -56,7 +57,7 @@ async def erase(
 
 @router.post("/studies/{slug}/participants/{code}/erase", response_class=HTMLResponse)
 async def erase_by_code(
-    request: Request, slug: str, code: str, user: Changing,
+    request: Request, slug: str, code: str, user: OwnerForm,
     confirm: Annotated[str, Form(max_length=200)] = "",
     action: Annotated[str, Form(max_length=20)] = "",
 ) -> Response:

@@ -13,12 +13,13 @@ from starlette.concurrency import run_in_threadpool
 
 from trustscout.services import console as views
 from trustscout.services import participant as flow
-from trustscout.services import robot_texts, studies
-from trustscout.services.errors import NotFound
+from trustscout.services import access, robot_texts, studies
+from trustscout.services.errors import Invalid, NotFound
 from trustscout.settings import PROJECT_ROOT
 from trustscout.store import researchers as audit_repo
 from trustscout.study.config import ConfigError
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
+from trustscout.web.console_access import Analyst, OwnerForm, Viewer
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
 
@@ -33,13 +34,8 @@ def _db(request: Request):  # type: ignore[no-untyped-def]
 
 @router.get("", response_class=HTMLResponse)
 async def index(request: Request, user: Researcher) -> Response:
-    from trustscout.store import console_reads
-
-    def load() -> list[dict[str, object]]:
-        with _db(request).read() as s:
-            return console_reads.studies(s)
-
-    return render(request, "index.html", studies=await run_in_threadpool(load), issues=[],
+    listing = await run_in_threadpool(access.studies_for, _db(request), user.researcher_id)
+    return render(request, "index.html", studies=listing, issues=[],
                   loaded=None, yaml_text="", path="", filename="", config_dir=str(CONFIG_DIR))
 
 
@@ -82,42 +78,44 @@ async def load(
     loaded = None
     if problem is None:
         try:
-            result = await run_in_threadpool(studies.load, _db(request), text, source, bool(activate), user.email)
+            result = await run_in_threadpool(studies.load, _db(request), text, source, bool(activate), user.email,
+                                             None, user.researcher_id)
             loaded = (f"Loaded {result.slug} version {result.number}"
                       + (" (already stored: same content)" if not result.created else "")
                       + (", active." if result.active else "."))
             return RedirectResponse(f"{PREFIX}/studies/{result.slug}", status_code=303)
         except ConfigError as exc:
             issues = list(exc.issues)
+        except Invalid as exc:
+            from trustscout.study.config.loader import Issue
+
+            issues = [Issue(source, loc, None, msg) for loc, msg in exc.problems]
     else:
         from trustscout.study.config.loader import Issue
 
         issues = [Issue(source, (), None, problem)]
-    from trustscout.store import console_reads
-
-    def listing() -> list[dict[str, object]]:
-        with _db(request).read() as s:
-            return console_reads.studies(s)
-
-    return render(request, "index.html", status_code=422, studies=await run_in_threadpool(listing),
+    listing = await run_in_threadpool(access.studies_for, _db(request), user.researcher_id)
+    return render(request, "index.html", status_code=422, studies=listing,
                   issues=issues, loaded=loaded, yaml_text=text, path=path, filename=source,
                   config_dir=str(CONFIG_DIR))
 
 
 @router.get("/studies/{slug}", response_class=HTMLResponse)
-async def study_page(request: Request, slug: str, user: Researcher) -> Response:
+async def study_page(request: Request, slug: str, user: Analyst) -> Response:
     db = _db(request)
     view = await run_in_threadpool(views.study_view, db, slug)
     counts = await run_in_threadpool(views.condition_counts, db, slug, view)
     table = await run_in_threadpool(views.flow, db, slug)
+    members = await run_in_threadpool(access.members, db, slug)
     base = str(request.base_url).rstrip("/")
     return render(request, "study.html", view=view, counts=counts, columns=views.COUNT_COLUMNS,
-                  links=views.links(base, slug, view.config), flow=table)
+                  links=views.links(base, slug, view.config), flow=table, role=user.role,
+                  members=members, roles=access.ROLES)
 
 
 @router.post("/studies/{slug}/status")
 async def set_status(
-    request: Request, slug: str, user: Changing,
+    request: Request, slug: str, user: OwnerForm,
     action: Annotated[str, Form(max_length=20)] = "",
     version: Annotated[int | None, Form()] = None,
 ) -> Response:
@@ -132,7 +130,7 @@ async def set_status(
 
 
 @router.get("/studies/{slug}/texts.txt")
-async def texts(request: Request, slug: str, user: Researcher) -> Response:
+async def texts(request: Request, slug: str, user: Analyst) -> Response:
     view = await run_in_threadpool(views.study_view, _db(request), slug)
     if view.config is None:
         raise NotFound(f"study {slug!r} has no config")
@@ -142,14 +140,14 @@ async def texts(request: Request, slug: str, user: Researcher) -> Response:
 
 
 @router.get("/studies/{slug}/monitor", response_class=HTMLResponse)
-async def monitor_page(request: Request, slug: str, user: Researcher) -> Response:
+async def monitor_page(request: Request, slug: str, user: Viewer) -> Response:
     data = await run_in_threadpool(views.monitor, _db(request), slug)
     return render(request, "monitor.html", slug=slug, data=data)
 
 
 @router.post("/studies/{slug}/preview")
 async def preview(
-    request: Request, slug: str, user: Changing, condition: Annotated[str, Form(max_length=300)] = "",
+    request: Request, slug: str, user: OwnerForm, condition: Annotated[str, Form(max_length=300)] = "",
 ) -> Response:
     """Start a test session in ``condition`` and open it in the participant pages.
 
