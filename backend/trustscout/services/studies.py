@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from trustscout.domain.canonical import digest
-from trustscout.services.configs import config_for
 from trustscout.services import access
+from trustscout.services.configs import config_for
 from trustscout.services.errors import Forbidden, Invalid, NotFound
 from trustscout.store import repo
 from trustscout.store.base import utcnow

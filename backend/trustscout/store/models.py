@@ -19,7 +19,14 @@ from trustscout.store.models_session import (
     SessionToken,
     Step,
 )
-from trustscout.store.models_study import AuditLog, Condition, Researcher, Study, StudyRole, StudyVersion
+from trustscout.store.models_study import (
+    AuditLog,
+    Condition,
+    Researcher,
+    Study,
+    StudyRole,
+    StudyVersion,
+)
 
 __all__ = [
     "Assignment", "AuditLog", "Base", "Condition", "Consent", "Encounter", "Event", "Identity",

@@ -13,7 +13,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from trustscout.web import console_auth, console_data, console_participants, console_roles, console_studies
+from trustscout.web import (
+    console_auth,
+    console_data,
+    console_participants,
+    console_roles,
+    console_studies,
+)
 
 router = APIRouter()
 router.include_router(console_auth.router)

@@ -11,11 +11,10 @@ from fastapi.responses import HTMLResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from trustscout.export import archive, payments
-from trustscout.services import analysis, robot_texts
+from trustscout.services import access, analysis, robot_texts
 from trustscout.services import console as views
 from trustscout.services.errors import NotFound
 from trustscout.store import researchers as audit_repo
-from trustscout.services import access
 from trustscout.web.console_access import Analyst, Owner
 from trustscout.web.console_auth import PREFIX, Researcher
 from trustscout.web.console_render import render

@@ -11,9 +11,9 @@ from fastapi import APIRouter, Form, HTTPException, Request, UploadFile
 from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse, Response
 from starlette.concurrency import run_in_threadpool
 
+from trustscout.services import access, robot_texts, studies
 from trustscout.services import console as views
 from trustscout.services import participant as flow
-from trustscout.services import access, robot_texts, studies
 from trustscout.services.errors import Invalid, NotFound
 from trustscout.settings import PROJECT_ROOT
 from trustscout.store import researchers as audit_repo
