@@ -84,7 +84,8 @@ def create(args: argparse.Namespace) -> int:
         rid = researchers.create(db, args.email, password, admin=args.admin)
         is_admin = access.is_admin(db, rid)
     note = " as site admin (sees and manages every study)" if is_admin else \
-        "; a study's owner (or a site admin) gives it roles: trustscout researcher grant EMAIL SLUG ROLE"
+        "; it sees no study until one of the study's owners gives it a role " \
+        "(trustscout researcher grant EMAIL SLUG ROLE)"
     print(f"researcher {args.email} created{note}; log in at /console/login")
     return 0
 
