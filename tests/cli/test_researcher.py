@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
-
 from tests.support.databases import DEMO, fresh_database
+
 from trustscout.app import create_app
 from trustscout.cli import main
 from trustscout.settings import Settings

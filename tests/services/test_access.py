@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 from sqlalchemy import select
-
 from tests.support.databases import fresh_database, load_config
+
 from trustscout.services import access, researchers, studies
 from trustscout.services.errors import Forbidden, Invalid, NotFound
 from trustscout.store.database import Database

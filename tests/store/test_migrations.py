@@ -39,3 +39,36 @@ def test_sqlite_runs_in_wal_with_foreign_keys_and_a_busy_timeout(tmp_path: Path)
                 assert c.exec_driver_sql("PRAGMA busy_timeout").scalar() == 30000
         finally:
             db.dispose()
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_upgrading_an_existing_database_keeps_every_study_manageable(kind: str, tmp_path: Path) -> None:
+    """Before 0003 every account saw every study: after it the oldest account is site admin
+    and whoever loaded a study in the console owns it; a CLI-loaded study has no owner."""
+    from sqlalchemy import create_engine, text
+
+    from trustscout.services import access
+
+    with fresh_database(kind, tmp_path, migrated=False) as url:
+        migrate.upgrade(url, "0002")
+        engine = create_engine(url.replace("postgresql://", "postgresql+psycopg://", 1))
+        with engine.begin() as c:
+            for email in ("oldest@lab.example", "Uploader@lab.example"):
+                c.execute(text("INSERT INTO researcher (email, password_hash, failed_logins, created_at) "
+                               "VALUES (:e, 'x', 0, CURRENT_TIMESTAMP)"), {"e": email})
+            for slug in ("webstudy", "clistudy"):
+                c.execute(text("INSERT INTO study (slug, title, status, created_at) "
+                               "VALUES (:s, 'T', 'draft', CURRENT_TIMESTAMP)"), {"s": slug})
+            for actor, slug in (("uploader@lab.example", "webstudy"), ("cli", "clistudy"),
+                                ("oldest@lab.example", "webstudy")):
+                c.execute(text("INSERT INTO audit_log (at, actor, action, target, details) "
+                               "VALUES (CURRENT_TIMESTAMP, :a, 'study.load', :s, '{}')"), {"a": actor, "s": slug})
+        engine.dispose()
+        migrate.upgrade(url)
+        migrate.check(url)
+        db = Database(url)
+        try:
+            assert access.admins(db) == ["oldest@lab.example"]
+            assert access.all_grants(db) == [("webstudy", "Uploader@lab.example", "owner")]
+        finally:
+            db.dispose()
