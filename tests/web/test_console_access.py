@@ -29,7 +29,7 @@ from trustscout.app import create_app
 from trustscout.services import access, researchers
 from trustscout.settings import Settings
 from trustscout.store.database import Database
-from trustscout.store.models import AuditLog, Participant, Study
+from trustscout.store.models import AuditLog, Participant, Researcher, Study
 from trustscout.study.conditions import cells
 from trustscout.study.config import load_file
 from trustscout.web.console import PUBLIC
@@ -209,3 +209,17 @@ def test_only_an_owner_loads_a_new_version_and_an_uploader_owns_a_new_study(site
                                                  AuditLog.target == "viewers_own")).one()
     assert grant.actor == EMAILS["viewer"]
     assert grant.details["role"] == "owner" and grant.details["researcher"] == EMAILS["viewer"]
+
+
+def test_odd_study_names_and_emails_are_refused_not_crashed_on(site: dict[str, Any]) -> None:
+    with login(site["url"], EMAILS["owner"]) as (client, csrf):
+        for slug in ("%00", "x" * 3000, "D%C3%A9mo", "demo%20", "NaN"):
+            r = client.get(f"/console/studies/{slug}/monitor")
+            assert r.status_code == 404 and r.json()["detail"].startswith("no study"), (slug, r.text[:200])
+        for email in ("a\x00@lab.example", "ü@例.example", "viewer@lab.example\n"):
+            r = client.post("/console/studies/demo/roles", data={"csrf": csrf, "email": email, "role": "owner"})
+            assert r.status_code in (303, 422), (email, r.text[:200])
+        with site["db"].read() as s:  # the one real address, with a stray newline, did get it
+            assert access.require_in(s, s.scalar(select(Researcher.id).where(
+                Researcher.email == EMAILS["viewer"])), "demo", "owner") == "owner"
+        client.post("/console/studies/demo/roles", data={"csrf": csrf, "email": EMAILS["viewer"], "role": "viewer"})

@@ -20,6 +20,7 @@ it needs.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +35,8 @@ from trustscout.store.database import Database
 from trustscout.store.models import Researcher, Study, StudyRole
 
 ROLES = ("owner", "analyst", "viewer")
+#: What a study config's slug may be (study.config.base.Slug).
+SLUG = re.compile(r"^[a-z0-9][a-z0-9_]{0,63}$")
 RANK = {"viewer": 1, "analyst": 2, "owner": 3, "admin": 4}
 
 
@@ -54,6 +57,8 @@ def require_in(s: Db, researcher_id: int, slug: str, need: str) -> str:
     is at least ``need``; NotFound when they hold none, Forbidden when it is too low."""
     if need not in RANK:
         raise ValueError(f"unknown role {need!r}")
+    if not SLUG.match(slug):  # cannot name a study (and a NUL byte would upset PostgreSQL)
+        raise NotFound(f"no study {slug!r}")
     study = repo.study_by_slug(s, slug)
     researcher = s.get(Researcher, researcher_id)
     role = effective_role(s, researcher, study) if study is not None and researcher is not None else None
@@ -141,7 +146,7 @@ def all_grants(db: Database) -> list[tuple[str, str, str]]:
 
 
 def researcher_in(s: Db, email: str) -> Researcher:
-    r = people.by_email(s, email.strip())
+    r = people.by_email(s, email.strip()) if "\x00" not in email else None
     if r is None:
         raise Invalid([(("email",), f"no researcher account {email.strip()!r} (create it with "
                                     "`trustscout researcher create`)")])
@@ -149,7 +154,7 @@ def researcher_in(s: Db, email: str) -> Researcher:
 
 
 def _study(s: Db, slug: str) -> Study:
-    study = repo.study_by_slug(s, slug)
+    study = repo.study_by_slug(s, slug) if SLUG.match(slug) else None
     if study is None:
         raise NotFound(f"no study {slug!r}")
     return study
