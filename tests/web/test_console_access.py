@@ -173,6 +173,12 @@ def test_lists_show_only_the_studies_a_researcher_may_see(site: dict[str, Any], 
         audit = client.get("/console/audit")
         assert audit.status_code == 200
         assert ("nobody here was given" in page) == (role == "admin")
+        if role != "none":  # a viewer's monitor links to no page the viewer cannot open
+            monitor = client.get("/console/studies/demo/monitor").text
+            code = site["codes"]["demo"]
+            assert code in monitor
+            assert (f'href="/console/studies/demo/participants/{code}"' in monitor) == (role != "viewer")
+            assert ('href="/console/studies/demo"' in monitor) == (role != "viewer")
         if role in ("viewer", "none"):  # the monitor only: no study's audit entries either
             assert "study.load" not in audit.text
         elif role in ("analyst", "owner"):

@@ -142,7 +142,7 @@ async def texts(request: Request, slug: str, user: Analyst) -> Response:
 @router.get("/studies/{slug}/monitor", response_class=HTMLResponse)
 async def monitor_page(request: Request, slug: str, user: Viewer) -> Response:
     data = await run_in_threadpool(views.monitor, _db(request), slug)
-    return render(request, "monitor.html", slug=slug, data=data)
+    return render(request, "monitor.html", slug=slug, data=data, role=user.role)
 
 
 @router.post("/studies/{slug}/preview")

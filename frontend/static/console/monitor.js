@@ -2,6 +2,8 @@
 const table = document.getElementById("monitor");
 const updated = document.getElementById("updated");
 const slug = table.dataset.slug;
+// A viewer may watch the monitor but not open timelines: no links then.
+const links = table.dataset.links !== "no";
 
 function cell(text, href) {
   const td = document.createElement("td");
@@ -27,7 +29,7 @@ async function refresh() {
       if (r.flag) tr.className = `flag-${r.flag}`;
       const who = r.code + (r.test ? " (test)" : "") + (r.simulated ? " (simulated)" : "");
       tr.append(
-        cell(who, `/console/studies/${encodeURIComponent(slug)}/participants/${encodeURIComponent(r.code)}`),
+        cell(who, links ? `/console/studies/${encodeURIComponent(slug)}/participants/${encodeURIComponent(r.code)}` : null),
         cell(r.condition || "–"), cell(`${r.kind || r.phase} #${r.seq}`), cell(r.mission || "–"),
         cell(r.building == null ? "–" : String(r.building)), cell(r.last_activity_at.slice(0, 19)),
         cell(`${r.idle_s} s`), cell(r.flag));
