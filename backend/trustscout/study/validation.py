@@ -58,7 +58,7 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
         yield ("templates", exc.template_id), str(exc)
         return
     except DomainError as exc:
-        yield ("learning", learning), f"condition {cell_id!r}: {exc}"
+        yield _domain_loc(cfg, learning), f"condition {cell_id!r}: {exc}"
         return
     mode = setup.spec.mode
     es = cfg.explanation_sets[eid]
@@ -82,7 +82,7 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
         yield cell_loc or ("templates", exc.template_id), f"condition {cell_id!r}: {exc}"
         return
     except DomainError as exc:
-        yield ("learning", learning), f"condition {cell_id!r}: {exc}"
+        yield _domain_loc(cfg, learning), f"condition {cell_id!r}: {exc}"
         return
     for part in ("shows", "on_demand"):
         for j, tid in enumerate(getattr(es, part)):
@@ -95,3 +95,9 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
                     a.explanations[tid]  # renders it (texts render on first access)
             except TemplateProblem as exc:
                 yield loc, f"condition {cell_id!r}: {exc}"
+
+
+def _domain_loc(cfg: StudyConfig, learning: str) -> Loc:
+    """Where a robot that cannot be built is reported: its learning setup if the file has
+    one, else the file as a whole (a built-in level has no line to point at)."""
+    return ("learning", learning) if learning in cfg.learning else ()

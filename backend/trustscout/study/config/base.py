@@ -5,13 +5,28 @@ from __future__ import annotations
 import re
 from typing import Annotated
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, StringConstraints
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, StringConstraints
 
 Slug = Annotated[str, StringConstraints(pattern=r"^[a-z0-9][a-z0-9_]*$", max_length=64)]
 Probability = Annotated[
     float,
     BeforeValidator(lambda v: float(v) if isinstance(v, int) and not isinstance(v, bool) else v),
+    Field(ge=0, le=1),
 ]
+
+#: Interface languages: one per strings file shipped in frontend/templates/participant/strings
+#: (a test keeps the two in step).  A config may name only these: the participant page
+#: reads the language's file.
+LANGUAGES = ("en",)
+
+
+def _language(value: str) -> str:
+    if value not in LANGUAGES:
+        raise ValueError(f"unknown language {value!r}; allowed: {', '.join(LANGUAGES)}")
+    return value
+
+
+Language = Annotated[str, AfterValidator(_language)]
 
 
 def reading_text(value: object) -> object:

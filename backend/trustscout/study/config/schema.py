@@ -14,7 +14,7 @@ from pydantic import Field
 
 from trustscout.domain.explanation.learning_templates import LEARNING_TEMPLATES
 from trustscout.domain.explanation.templates import POMDP_TEMPLATES
-from trustscout.study.config.base import Frozen, Probability, Slug
+from trustscout.study.config.base import Frozen, Language, Probability, Slug
 from trustscout.study.config.design import DesignCfg, enumerate_cells
 from trustscout.study.config.eligibility import EligibilityCfg
 from trustscout.study.config.flow import FlowCfg
@@ -49,7 +49,7 @@ class StudyConfig(Frozen):
     slug: Slug
     title: str
     description: str = ""
-    language: str = "en"
+    language: Language = "en"
     world_seed: int = Field(default=1, ge=0, description="Seeds generated buildings and readings.")
     threats: list[ThreatCfg] = Field(min_length=2)
     prior: dict[Slug, Probability]
