@@ -2,7 +2,8 @@
 
 Strict undefined turns a misspelt variable in a researcher's override into an error at
 config load instead of a silently empty sentence shown to participants.  Whitespace is
-folded after rendering so templates can be written on several lines.
+folded after rendering so templates can be written on several lines.  The environment
+bounds each render's work and text (``bounds``), so a template cannot hang a server.
 """
 
 from __future__ import annotations
@@ -11,7 +12,15 @@ from collections.abc import Mapping
 from typing import Any
 
 from jinja2 import StrictUndefined, Template, TemplateError
-from jinja2.sandbox import SandboxedEnvironment
+
+from trustscout.domain.explanation.bounds import (
+    CURRENT,
+    MAX_SOURCE,
+    MAX_TEXT,
+    BoundedEnvironment,
+    BoundExceeded,
+    Budget,
+)
 
 
 def _sentence(text: str) -> str:
@@ -19,9 +28,9 @@ def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:]
 
 
-def _environment() -> SandboxedEnvironment:
-    env = SandboxedEnvironment(undefined=StrictUndefined, autoescape=False)
-    env.filters["sentence"] = _sentence
+def _environment() -> BoundedEnvironment:
+    env = BoundedEnvironment(undefined=StrictUndefined, autoescape=False)
+    env.add_filter("sentence", _sentence)
     return env
 
 
@@ -43,10 +52,14 @@ class Explainer:
         self.sources = dict(sources)
         self._compiled: dict[str, Template] = {}
         for tid, source in self.sources.items():
+            if len(source) > MAX_SOURCE:
+                raise TemplateProblem(tid, f"the template is {len(source):,} characters long; at most {MAX_SOURCE:,}")
             try:
                 self._compiled[tid] = _ENV.from_string(source)
             except TemplateError as exc:
                 raise TemplateProblem(tid, str(exc)) from exc
+            except (RecursionError, MemoryError) as exc:
+                raise TemplateProblem(tid, "the template is nested too deeply to compile") from exc
 
     def ids(self) -> tuple[str, ...]:
         return tuple(self._compiled)
@@ -73,8 +86,19 @@ class Explainer:
         template = self._compiled.get(template_id)
         if template is None:
             raise TemplateProblem(template_id, "no such template")
+        token = CURRENT.set(Budget())
         try:
-            text = _ENV.concat(template.root_render_func(template.new_context(shared, shared=True)))
+            pieces, size = [], 0
+            for piece in template.root_render_func(template.new_context(shared, shared=True)):
+                size += len(piece)
+                if size > MAX_TEXT:
+                    raise BoundExceeded(f"the rendered text is longer than {MAX_TEXT:,} characters")
+                pieces.append(piece)
+            text = _ENV.concat(pieces)
         except TemplateError as exc:
             raise TemplateProblem(template_id, str(exc)) from exc
+        except Exception as exc:  # 1/0, int('x'), deep recursion …: the template's fault
+            raise TemplateProblem(template_id, f"{type(exc).__name__}: {exc}") from exc
+        finally:
+            CURRENT.reset(token)
         return " ".join(text.split())

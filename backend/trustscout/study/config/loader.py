@@ -111,7 +111,7 @@ def parse_text(text: str, filename: str = "<config>") -> StudyConfig:
             issues += _later_issues(issue, *partial.repaired(data, errors), {i.loc for i in issues})
         except Exception:  # the repair is best effort: never let it hide the errors above
             issues.append(Issue(filename, (), None, STOPPED))
-        raise ConfigError(issues)
+        raise ConfigError(issues) from None
     assert cfg is not None
     issues += _later_issues(issue, cfg, [], set(), set())
     if issues:
