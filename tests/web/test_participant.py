@@ -124,3 +124,14 @@ def test_every_art_file_the_scripts_name_exists() -> None:
         named |= set(re.findall(r'art\("([\w-]+)"\)', path.read_text("utf-8")))
     named |= {f"{e}-marker" for e in ("robot", "dog")} | {"robot", "dog", "building-current", "building-visited"}
     assert sorted(named - art) == []
+
+
+def test_a_stored_language_outside_the_strings_folder_reads_no_file_there(tmp_path) -> None:
+    import os
+
+    (tmp_path / "secret.json").write_text(json.dumps({"stolen": "server file"}), encoding="utf-8")
+    folder = TEMPLATES / "participant" / "strings"
+    language = os.path.relpath(tmp_path / "secret", folder)
+    page = _client({"demo": {**FACTS["demo"], "language": language}}.get).get("/s/demo")
+    assert page.status_code == 200
+    assert "server file" not in page.text

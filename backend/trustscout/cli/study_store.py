@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from trustscout.cli.common import CommandError
@@ -32,11 +31,9 @@ def _db() -> Any:
 
 def load(args: argparse.Namespace) -> int:
     from trustscout.services import studies
+    from trustscout.study.config.loader import read_text
 
-    try:
-        text = Path(args.file).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CommandError(f"cannot read {args.file}: {exc.strerror}") from None
+    text = read_text(args.file)  # 1 MB of UTF-8, or a ConfigError naming the file
     db = _db()
     try:
         r = studies.load(db, text, args.file, activate=args.activate)

@@ -43,8 +43,10 @@ def rendering_issues(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
                 continue
             checked.add(key)
             for issue in _cell_issues(cfg, cell.id, levels, cell_loc):
-                if issue not in seen:
-                    seen.add(issue)
+                # An override that fails is reported once, at its own line.
+                key = issue if issue[0][:1] != ("templates",) else (issue[0], "")
+                if key not in seen:
+                    seen.add(key)
                     yield issue
 
 
@@ -79,7 +81,7 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
         threat = next((t.id for t in cfg.threats if t.id != "none"), "none")
         report = robot.report_outcome(a, threat, "no_gear")
     except TemplateProblem as exc:
-        yield cell_loc or ("templates", exc.template_id), f"condition {cell_id!r}: {exc}"
+        yield _template_loc(cfg, exc, cell_loc or ("templates", exc.template_id)), f"condition {cell_id!r}: {exc}"
         return
     except DomainError as exc:
         yield _domain_loc(cfg, learning), f"condition {cell_id!r}: {exc}"
@@ -94,10 +96,15 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
                 if tid in a.explanations:
                     a.explanations[tid]  # renders it (texts render on first access)
             except TemplateProblem as exc:
-                yield loc, f"condition {cell_id!r}: {exc}"
+                yield _template_loc(cfg, exc, loc), f"condition {cell_id!r}: {exc}"
 
 
 def _domain_loc(cfg: StudyConfig, learning: str) -> Loc:
     """Where a robot that cannot be built is reported: its learning setup if the file has
     one, else the file as a whole (a built-in level has no line to point at)."""
     return ("learning", learning) if learning in cfg.learning else ()
+
+
+def _template_loc(cfg: StudyConfig, exc: TemplateProblem, loc: Loc) -> Loc:
+    """A researcher's override that fails is reported at the override, else at ``loc``."""
+    return ("templates", exc.template_id) if exc.template_id in cfg.templates else loc

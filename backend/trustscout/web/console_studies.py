@@ -18,6 +18,8 @@ from trustscout.services.errors import NotFound
 from trustscout.settings import PROJECT_ROOT
 from trustscout.store import researchers as audit_repo
 from trustscout.study.config import ConfigError
+from trustscout.study.config.loader import decode_upload
+from trustscout.study.config.loader import read_text as read_config
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
@@ -63,24 +65,23 @@ async def load(
     """Validate and store a config; on errors, show each one in place with the text to fix."""
     text, source = yaml_text, filename or "edited.yaml"
     problem = None
-    if config_file is not None and config_file.filename:
-        raw = await config_file.read(MAX_CONFIG_BYTES + 1)
-        source = Path(config_file.filename).name
-        try:
-            text = raw[:MAX_CONFIG_BYTES].decode("utf-8")
-        except UnicodeDecodeError:
-            problem = "the file is not UTF-8 text"
-    elif path.strip():
-        try:
-            p = _server_file(path.strip())
-            text, source = p.read_text("utf-8"), str(p.relative_to(PROJECT_ROOT))
-        except (OSError, ValueError) as exc:
-            problem = str(exc)
-    if problem is None and not text.strip():
-        problem = "choose a file, a server path, or paste the YAML"
     issues: list[object] = []
+    try:  # the same reading as `trustscout study validate`: 1 MB of UTF-8, errors with lines
+        if config_file is not None and config_file.filename:
+            raw = await config_file.read(MAX_CONFIG_BYTES + 1)
+            source = Path(config_file.filename).name
+            text = decode_upload(raw, source)
+        elif path.strip():
+            p = _server_file(path.strip())
+            text, source = read_config(p), str(p.relative_to(PROJECT_ROOT))
+    except ConfigError as exc:
+        issues = list(exc.issues)
+    except ValueError as exc:
+        problem = str(exc)
+    if problem is None and not issues and not text.strip():
+        problem = "choose a file, a server path, or paste the YAML"
     loaded = None
-    if problem is None:
+    if problem is None and not issues:
         try:
             result = await run_in_threadpool(studies.load, _db(request), text, source, bool(activate), user.email)
             loaded = (f"Loaded {result.slug} version {result.number}"
@@ -89,7 +90,7 @@ async def load(
             return RedirectResponse(f"{PREFIX}/studies/{result.slug}", status_code=303)
         except ConfigError as exc:
             issues = list(exc.issues)
-    else:
+    elif problem is not None:
         from trustscout.study.config.loader import Issue
 
         issues = [Issue(source, (), None, problem)]

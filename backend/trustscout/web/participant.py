@@ -59,7 +59,9 @@ def strings(language: str) -> dict[str, Any]:
     folder = TEMPLATES / "participant" / "strings"
     out: dict[str, Any] = json.loads((folder / "en.json").read_text("utf-8"))
     own = folder / f"{language}.json"
-    if language != "en" and own.is_file():
+    # Configs may name only shipped languages; versions stored before that check must not
+    # make this read a file elsewhere (``../../x``).
+    if language != "en" and own.parent == folder and own.is_file():
         out.update(json.loads(own.read_text("utf-8")))
     return out
 

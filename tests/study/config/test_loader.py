@@ -83,3 +83,48 @@ def test_boolean_readings_are_text():
         BASE.replace('readings: ["true", "false"]', "readings: [true, false]", 1), "s.yaml"
     )
     assert cfg.sensors["camera"].readings == ["true", "false"]
+
+
+def test_a_misspelt_key_does_not_hide_the_other_problems():
+    bad = BASE.replace("gear_minutes: 3", "gear_minuets: 3")
+    bad = bad.replace('{name: "City Office", threat: armed', '{name: "City Office", threat: gunmen', 1)
+    bad = bad.replace("detects: [nbc]", "detects: [chemicals]")
+    found = issues_of(bad)
+    assert f"study.yaml:{line_of(bad, 'gear_minuets')}: rewards.gear_minuets: unknown field " \
+           "(check its spelling); did you mean 'gear_minutes'?" in found
+    assert any(i.startswith(f"study.yaml:{line_of(bad, 'City Office')}: missions.0.buildings.7.threat: "
+                            "unknown threat 'gunmen'") for i in found)
+    assert any("sensors.nbc.detects.0: unknown threat 'chemicals'" in i for i in found)
+
+
+def test_a_missing_required_field_does_not_hide_a_broken_template():
+    bad = BASE.replace("title: Robot reconnaissance (2016 replication)\n", "", 1)
+    bad = bad.replace("explanation_sets:\n", "templates:\n  S: \"{{ confidence }\"\nexplanation_sets:\n", 1)
+    found = issues_of(bad)
+    assert any(i.endswith("title: Field required") for i in found)
+    assert any(i.startswith(f"study.yaml:{line_of(bad, '  S: ')}: templates.S: ") and "template 'S'" in i
+               for i in found), found
+
+
+def test_a_negative_prior_is_reported_at_the_prior_not_at_learning():
+    bad = BASE.replace("prior: {none: 0.6, armed: 0.2, nbc: 0.2}", "prior: {none: 1.2, armed: -0.4, nbc: 0.2}")
+    found = issues_of(bad)
+    line = line_of(bad, "prior:")
+    assert f"study.yaml:{line}: prior.armed: Input should be greater than or equal to 0" in found
+    assert f"study.yaml:{line}: prior.none: Input should be less than or equal to 1" in found
+    assert not any("learning" in i for i in found)
+
+
+def test_the_language_must_be_a_shipped_locale():
+    bad = BASE.replace("world_seed: 2016", "world_seed: 2016\nlanguage: ../../../../etc/config", 1)
+    (issue,) = issues_of(bad)
+    assert issue == (f"study.yaml:{line_of(bad, 'language:')}: language: unknown language "
+                     "'../../../../etc/config'; allowed: en")
+
+
+def test_the_allowed_languages_are_the_shipped_strings_files():
+    from trustscout.study.config.base import LANGUAGES
+    from trustscout.web.participant import TEMPLATES
+
+    shipped = {p.stem for p in (TEMPLATES / "participant" / "strings").glob("*.json")}
+    assert set(LANGUAGES) == shipped
