@@ -21,6 +21,7 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, OperationalError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
+from trustscout.domain.explanation.render import TemplateProblem
 from trustscout.services.errors import Conflict, Invalid, NotFound
 from trustscout.settings import Settings, get_settings
 from trustscout.store.database import Database
@@ -78,6 +79,13 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
     async def _invalid(request: Request, exc: Invalid) -> JSONResponse:
         detail = [{"loc": list(loc), "msg": msg, "type": "value_error"} for loc, msg in exc.problems]
         return JSONResponse({"detail": detail}, status_code=422)
+
+    @app.exception_handler(TemplateProblem)
+    async def _template(request: Request, exc: TemplateProblem) -> JSONResponse:
+        # A researcher's text that exceeds its bounds with this building's numbers: a
+        # prompt, logged failure of the study's config, not a hang (see domain/explanation/bounds).
+        log.error("study template failed: %s", exc)
+        return JSONResponse({"detail": f"the study's robot text failed: {exc}"}, status_code=500)
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:

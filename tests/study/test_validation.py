@@ -78,3 +78,16 @@ def test_unknown_learning_level_and_grid_sensor_are_field_errors():
     messages = " | ".join(str(i) for i in err.value.issues)
     assert "learning.model_free.matching.parameters.0.sensor: unknown sensor 'radar'" in messages
     assert "learning level 'deep' is not defined" in messages
+
+
+def test_an_override_that_takes_too_long_to_render_is_one_error_at_its_line():
+    wang = ROOT / "experiment_configs" / "wang2016.yaml"
+    text = wang.read_text(encoding="utf-8").replace("explanation_sets:\n", (
+        "templates:\n  S: \"{% for i in range(1000) %}{% for j in range(1000) %}{% endfor %}"
+        "{% endfor %}I am {{ confidence }}% sure.\"\nexplanation_sets:\n"), 1)
+    with pytest.raises(ConfigError) as err:
+        parse_text(text, "wang.yaml")
+    (issue,) = err.value.issues
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if t.startswith("  S: "))
+    assert (issue.path, issue.line) == ("templates.S", line)
+    assert "template 'S': the template takes more than 20,000 steps" in issue.message

@@ -39,3 +39,4 @@ def test_an_upload_shows_every_problem_and_refuses_bad_text_with_its_line(tmp_pa
         refused = _upload(client, csrf, "bomb.yaml", bomb.encode())
         assert refused.status_code == 422
         assert "repeat more than 10,000 values" in html.unescape(refused.text)
+

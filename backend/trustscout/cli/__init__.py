@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from trustscout.cli import robot as robot_cmds
 from trustscout.cli import study as study_cmds
 from trustscout.cli.common import CommandError
+from trustscout.domain.explanation.render import TemplateProblem
 from trustscout.study.config import ConfigError
 
 
@@ -48,6 +49,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         for issue in exc.issues:
             print(f"error: {issue}", file=sys.stderr)
+        return 1
+    except TemplateProblem as exc:  # a text that exceeds its bounds for one building
+        print(f"error: {exc}", file=sys.stderr)
         return 1
     except CommandError as exc:
         print(f"error: {exc}", file=sys.stderr)
