@@ -85,7 +85,7 @@ def test_a_file_that_is_not_utf8_is_refused_with_its_line(tmp_path):
 def test_a_config_over_one_megabyte_is_refused(tmp_path):
     big = BASE + "# padding\n" * 100_001
     (issue,) = issues_of(big)
-    assert "at most 1,000,000 bytes (1 MB)" in issue
+    assert "larger than 1 MB" in issue and "at most 1,000,000 bytes" in issue
     path = tmp_path / "big.yaml"
     path.write_text(big, encoding="utf-8")
     with pytest.raises(ConfigError, match=r"at most 1,000,000 bytes"):

@@ -34,7 +34,7 @@ class TextProblem(ValueError):
 
 def too_big(size: int) -> TextProblem:
     return TextProblem(
-        f"the config is {size:,} bytes; at most {MAX_CONFIG_BYTES:,} bytes (1 MB) are accepted"
+        f"the config is larger than 1 MB (at least {size:,} bytes); at most {MAX_CONFIG_BYTES:,} bytes are accepted"
     )
 
 
