@@ -21,7 +21,7 @@ def config_for(content_hash: str, config_json: dict[str, Any] | Callable[[], dic
     hit = _CACHE.get(content_hash)
     if hit is None:
         data = config_json() if callable(config_json) else config_json
-        cfg = StudyConfig.model_validate(data)
+        cfg = StudyConfig.model_validate(data, context={"stored": True})
         hit = (cfg, Plan.of(cfg))
         _CACHE[content_hash] = hit
     return hit

@@ -44,8 +44,8 @@ def test_ordinary_texts_render_and_python_errors_are_problems_naming_the_templat
     text = Explainer({"t": (
         "{% for s in sensors %}{{ s.name|upper }} {{ '%.1f' % (s.p * 100) }}%{{ ', ' if not loop.last }}"
         "{% endfor %} — {{ ['a', 'b']|join(' and ') }}, {{ 2 ** 10 }}, {{ 'ab' * 3 }}, "
-        "{{ '{:>4}'.format(7) }}"
+        "{{ '{:>4}'.format(7) }}, {{ '{:,}'.format(25000) }}, {{ '%d'|format(123456) }}"
     )}).render("t", {"sensors": [{"name": "camera", "p": 0.95}, {"name": "nbc", "p": 0.9}]})
-    assert text == "CAMERA 95.0%, NBC 90.0% — a and b, 1024, ababab, 7"
+    assert text == "CAMERA 95.0%, NBC 90.0% — a and b, 1024, ababab, 7, 25,000, 123456"
     with pytest.raises(TemplateProblem, match=r"template 'div': ZeroDivisionError"):
         Explainer({"div": "{{ 1 / 0 }}"}).render("div", {})

@@ -128,8 +128,10 @@ def _int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
-#: Filters whose integer arguments are values or precisions, not widths or counts.
-_NUMERIC_FILTERS = frozenset({"default", "d", "sum", "int", "float", "round", "abs", "min", "max"})
+#: Filters and string methods whose integer arguments are widths or counts of what they
+#: build; other integer arguments are values (``'{:,}'.format(25000)``) and pass.
+_WIDTH_FILTERS = frozenset({"center", "indent", "slice", "wordwrap"})
+_WIDTH_METHODS = frozenset({"ljust", "rjust", "center", "zfill", "expandtabs"})
 
 
 def _bounded_filter(name: str, func: Any) -> Any:
@@ -138,9 +140,13 @@ def _bounded_filter(name: str, func: Any) -> Any:
         charge()
         skip = 2 if getattr(func, "jinja_pass_arg", None) is not None else 1
         value_and_args = args[skip - 1 :]
-        if name not in _NUMERIC_FILTERS:
+        if name in _WIDTH_FILTERS:
             for arg in (*value_and_args[1:], *kwargs.values()):
                 _check_width(arg)
+        if name == "indent" and value_and_args and isinstance(value_and_args[0], str):
+            width = value_and_args[1] if len(value_and_args) > 1 else kwargs.get("width", 4)
+            if isinstance(width, str):
+                _check_join(width, value_and_args[0].splitlines() or [""])
         if name == "replace" and len(value_and_args) >= 3:
             _check_replace(*value_and_args[:4])
         elif name == "join" and value_and_args:
@@ -226,11 +232,12 @@ class BoundedEnvironment(SandboxedEnvironment):
         charge()
         inner = getattr(__obj, "__wrapped__", __obj)
         owner = getattr(inner, "__self__", None)
-        if isinstance(owner, str):  # ljust, center, zfill, expandtabs … take a width
-            for arg in (*args, *kwargs.values()):
-                _check_width(arg)
+        if isinstance(owner, str):
             method = getattr(inner, "__name__", "")
-            if method in ("format", "format_map"):
+            if method in _WIDTH_METHODS:
+                for arg in (*args, *kwargs.values()):
+                    _check_width(arg)
+            elif method in ("format", "format_map"):
                 check_format(owner)
             elif method == "replace":
                 _check_replace(owner, *args[:3])

@@ -12,6 +12,7 @@ from pydantic import (
     ConfigDict,
     Field,
     StringConstraints,
+    ValidationInfo,
 )
 
 Slug = Annotated[str, StringConstraints(pattern=r"^[a-z0-9][a-z0-9_]*$", max_length=64)]
@@ -27,8 +28,9 @@ Probability = Annotated[
 LANGUAGES = ("en",)
 
 
-def _language(value: str) -> str:
-    if value not in LANGUAGES:
+def _language(value: str, info: ValidationInfo) -> str:
+    # A version stored before this check keeps loading (the page then shows English).
+    if value not in LANGUAGES and not (info.context or {}).get("stored"):
         raise ValueError(f"unknown language {value!r}; allowed: {', '.join(LANGUAGES)}")
     return value
 
