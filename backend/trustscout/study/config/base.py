@@ -5,13 +5,37 @@ from __future__ import annotations
 import re
 from typing import Annotated
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, StringConstraints
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StringConstraints,
+    ValidationInfo,
+)
 
 Slug = Annotated[str, StringConstraints(pattern=r"^[a-z0-9][a-z0-9_]*$", max_length=64)]
 Probability = Annotated[
     float,
     BeforeValidator(lambda v: float(v) if isinstance(v, int) and not isinstance(v, bool) else v),
+    Field(ge=0, le=1),
 ]
+
+#: Interface languages: one per strings file shipped in frontend/templates/participant/strings
+#: (a test keeps the two in step).  A config may name only these: the participant page
+#: reads the language's file.
+LANGUAGES = ("en",)
+
+
+def _language(value: str, info: ValidationInfo) -> str:
+    # A version stored before this check keeps loading (the page then shows English).
+    if value not in LANGUAGES and not (info.context or {}).get("stored"):
+        raise ValueError(f"unknown language {value!r}; allowed: {', '.join(LANGUAGES)}")
+    return value
+
+
+Language = Annotated[str, AfterValidator(_language)]
 
 
 def reading_text(value: object) -> object:
