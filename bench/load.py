@@ -47,7 +47,7 @@ from bench.timing import machine
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
 from trustscout.sim.driver import RunSpec, run_bots, think_between
-from trustscout.sim.server import LocalServer
+from trustscout.sim.server import LocalServer, local_preview
 from trustscout.study.config import load_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -131,7 +131,8 @@ def wave(url: str, slug: str, key: AnswerKey, n: int, over: float, think: tuple[
          meter: CpuMeter, lean: bool) -> dict[str, Any]:
     rng = random.Random(0)
     arrivals = sorted(rng.uniform(0, over) for _ in range(n))
-    spec = RunSpec(url=url, study=slug, participants=n, concurrency=n, seed=1, retry_for=0.0)
+    spec = RunSpec(url=url, study=slug, participants=n, concurrency=n, seed=1, retry_for=0.0,
+                   preview=local_preview(slug))
     before, t0 = meter.read(), time.perf_counter()
     records = asyncio.run(run_bots(spec, key=key, arrivals=arrivals, lean=lean,
                                    think=lambda r: think_between(think[0], think[1], r)))
@@ -145,7 +146,8 @@ def saturation(url: str, slug: str, key: AnswerKey, levels: list[int], per_level
                meter: CpuMeter, lean: bool) -> dict[str, Any]:
     steps = []
     for c in levels:
-        spec = RunSpec(url=url, study=slug, participants=max(per_level, c), concurrency=c, seed=c, retry_for=0.0)
+        spec = RunSpec(url=url, study=slug, participants=max(per_level, c), concurrency=c, seed=c, retry_for=0.0,
+                       preview=local_preview(slug))
         before, t0 = meter.read(), time.perf_counter()
         records = asyncio.run(run_bots(spec, key=key, lean=lean))
         table = latency_table(records, time.perf_counter() - t0)

@@ -21,7 +21,7 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, OperationalError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
-from trustscout.services.errors import Conflict, Invalid, NotFound
+from trustscout.services.errors import Conflict, Invalid, NotFound, Refused
 from trustscout.settings import Settings, get_settings
 from trustscout.store.database import Database
 
@@ -69,6 +69,10 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
     @app.exception_handler(NotFound)
     async def _not_found(request: Request, exc: NotFound) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=404)
+
+    @app.exception_handler(Refused)
+    async def _refused(request: Request, exc: Refused) -> JSONResponse:
+        return JSONResponse({**exc.extra, "detail": exc.detail, "reason": exc.reason}, status_code=403)
 
     @app.exception_handler(Conflict)
     async def _conflict(request: Request, exc: Conflict) -> JSONResponse:

@@ -1,7 +1,7 @@
 """Settings from the environment (pydantic-settings), validated once at start-up.
 
-Development needs nothing (SQLite under ``var/``); production refuses to start without a
-real ``TRUSTSCOUT_SECRET``.  Tests build ``Settings(...)`` directly and pass it to
+Development needs nothing (SQLite under ``var/``, a random secret in ``var/dev-secret``);
+production and test refuse to start without a real ``TRUSTSCOUT_SECRET``.  Tests build ``Settings(...)`` directly and pass it to
 ``create_app``.
 """
 
@@ -38,11 +38,11 @@ class Settings(BaseSettings):
 
     @model_validator(mode="after")
     def _production_secret(self) -> Settings:
-        if self.env == "production" and (
+        if self.env != "development" and (
             self.secret.strip().lower() in PLACEHOLDER_SECRETS or len(self.secret) < 16
         ):
             raise ValueError(
-                "TRUSTSCOUT_SECRET must be set to a real secret (16+ characters) in production"
+                f"TRUSTSCOUT_SECRET must be set to a real secret (16+ characters) in {self.env}"
             )
         return self
 

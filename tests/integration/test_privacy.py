@@ -1,20 +1,34 @@
-"""Consent refusal stores no identifier; withdrawal; deletion and anonymisation, audited."""
+"""Data protection through the real HTTP API, on SQLite and PostgreSQL: what is stored and
+exported of a recruitment id, who can open a session, who can flag one test/simulated, what
+a declined consent leaves, and deletion / anonymisation (audited with a keyed hash only)."""
 
 from __future__ import annotations
 
-import httpx
-from sqlalchemy import inspect, select, text
+import hashlib
+import io
+import json
+import zipfile
+from typing import Any
 
-from tests.support.driver import Player, follow
+import httpx
+from sqlalchemy import func, inspect, select, text
+
+from tests.conftest import TEST_SECRET
+from tests.support.driver import TERMINAL, Player, follow
+from trustscout.export.archive import archive_chunks
 from trustscout.services import privacy
+from trustscout.services.signing import mint_preview
 from trustscout.store.database import Database
-from trustscout.store.models import AuditLog, Consent, Encounter, Identity, Participant, Session
+from trustscout.store.models import AuditLog, Consent, Encounter, Identity, Participant, Session, SurveyResponse
 
 DEMO_QUIZ = {"gear_cost": "Three minutes", "who_decides": "You"}
 
 
+KEY = TEST_SECRET.encode()
+
+
 def _everywhere(db: Database, needle: str) -> list[str]:
-    """Every table.column whose text contains ``needle`` (a brute-force scan of the database)."""
+    """Every table.column whose text contains ``needle``, in any case (a brute-force scan)."""
     hits = []
     with db.read() as s:
         conn = s.connection()
@@ -23,7 +37,7 @@ def _everywhere(db: Database, needle: str) -> list[str]:
                 continue
             for row in conn.execute(text(f'SELECT * FROM "{table}"')).mappings():
                 for col, value in row.items():
-                    if value is not None and needle in str(value):
+                    if value is not None and needle.lower() in str(value).lower():
                         hits.append(f"{table}.{col}")
     return hits
 
@@ -74,9 +88,9 @@ def test_a_researcher_deletes_or_anonymises_a_participant_by_external_id(client:
             gone_pid = s.scalar(select(Identity.participant_id).where(Identity.external_id == "to-delete"))
             keep_pid = s.scalar(select(Identity.participant_id).where(Identity.external_id == "to-anonymise"))
             gone_sid = s.scalar(select(Session.id).where(Session.participant_id == gone_pid))
-        summary = privacy.delete_participant(db, "demo", "to-delete", actor="ethics@example.org")
+        summary = privacy.delete_participant(db, "demo", "to-delete", actor="ethics@example.org", key=KEY)
         assert summary["sessions"] == 1 and summary["rows"]["encounter"] == 1
-        privacy.anonymise_participant(db, "demo", "to-anonymise", actor="ethics@example.org")
+        privacy.anonymise_participant(db, "demo", "to-anonymise", actor="ethics@example.org", key=KEY)
         assert _everywhere(db, "to-delete") == [] and _everywhere(db, "to-anonymise") == []
         with db.read() as s:
             assert s.get(Participant, gone_pid) is None
@@ -91,3 +105,197 @@ def test_a_researcher_deletes_or_anonymises_a_participant_by_external_id(client:
     assert actions == ["participant.delete", "participant.anonymise"]
     # the deleted participant's token now opens nothing
     assert client.get("/api/v1/session", headers=gone.headers).status_code == 404
+
+
+# -- anonymisation keeps the export pseudonymous ---------------------------------------------
+
+def _play_typing(p: Player, comment: str) -> None:
+    """Play to the end, writing ``comment`` into every free-text survey answer."""
+    while p.step["kind"] not in TERMINAL:
+        payload = p.payload(p.step, follow)
+        if p.step["kind"] == "survey":
+            for item in p.step["survey"]["items"]:
+                if item["type"] == "text":
+                    payload["answers"][item["id"]] = comment
+        r = p.submit(payload)
+        assert r.status_code == 200, r.text
+        p.step = r.json()["step"]
+
+
+def _archive_text(db_url: str) -> str:
+    db = Database(db_url)
+    try:
+        blob = b"".join(archive_chunks(db, "demo"))
+    finally:
+        db.dispose()
+    z = zipfile.ZipFile(io.BytesIO(blob))
+    return "\n".join(z.read(n).decode("utf-8") for n in z.namelist())
+
+
+def test_an_id_typed_or_sent_by_the_browser_never_reaches_the_export_even_after_anonymising(
+        client: httpx.Client, db_url: str) -> None:
+    pid = "5f3a9c0e1b2d4e6f7a8b9c0d"
+    p = Player(client, params={"PROLIFIC_PID": pid, "STUDY_ID": "st-1", "SESSION_ID": "se-9f8e7d6c"},
+               quiz_answers=DEMO_QUIZ)
+    p.arrive()
+    r = client.post("/api/v1/session/events", headers=p.headers, json={"events": [
+        {"type": "page", "data": {"url": f"/s/demo?PROLIFIC_PID={pid.upper()}&SESSION_ID=SE-9F8E7D6C"}}]})
+    assert r.status_code == 204
+    _play_typing(p, f"My Prolific id is {pid.upper()}, thanks")
+    assert p.step["kind"] == "completion"
+    db = Database(db_url)
+    try:
+        before = _everywhere(db, pid)
+        privacy.anonymise_participant(db, "demo", pid, actor="ethics@example.org", key=KEY)
+        after = _everywhere(db, pid)
+        with db.read() as s:
+            comments = list(s.scalars(select(SurveyResponse.value).where(SurveyResponse.item_id == "comments")))
+    finally:
+        db.dispose()
+    assert set(before) == {"identity.external_id", "identity.params"}  # typed text is stored scrubbed
+    assert after == []
+    assert "My Prolific id is [removed], thanks" in comments
+    exported = _archive_text(db_url).lower()
+    assert pid not in exported and "se-9f8e7d6c" not in exported
+    assert "my prolific id is [removed], thanks" in exported
+    # the anonymised browser can add nothing more
+    assert client.get("/api/v1/session", headers=p.headers).status_code == 404
+
+
+def test_the_audit_log_keeps_no_plain_hash_of_an_erased_id(client: httpx.Client, db_url: str) -> None:
+    pid = "audited-pid-4242"
+    p = Player(client, params={"PROLIFIC_PID": pid})
+    p.arrive()
+    db = Database(db_url)
+    try:
+        privacy.delete_participant(db, "demo", pid, actor="audit@example.org", key=KEY)
+        with db.read() as s:
+            entries = [json.dumps(a.details) for a in s.scalars(select(AuditLog).where(AuditLog.actor == "audit@example.org"))]
+    finally:
+        db.dispose()
+    assert len(entries) == 1
+    for digest in (hashlib.sha256(pid.encode()).hexdigest(), hashlib.md5(pid.encode()).hexdigest(),
+                   hashlib.sha1(pid.encode()).hexdigest()):
+        assert digest not in entries[0]
+    assert pid not in entries[0]
+
+
+# -- resuming needs what only the participant has ---------------------------------------------
+
+def _arrive(client: httpx.Client, params: dict[str, str], **extra: Any) -> httpx.Response:
+    return client.post("/api/v1/sessions", json={"study": "demo", "params": params,
+                                                 "screen": {"width": 1440, "height": 900}, **extra})
+
+
+def test_a_bare_recruitment_id_cannot_open_or_withdraw_someone_elses_session(client: httpx.Client) -> None:
+    owner = Player(client, params={"PROLIFIC_PID": "victim-pid-1", "STUDY_ID": "s", "SESSION_ID": "sess-owner"},
+                   quiz_answers=DEMO_QUIZ)
+    owner.arrive()
+    owner.play(follow, until=lambda s: s["kind"] == "encounter")
+    for params in ({"PROLIFIC_PID": "victim-pid-1"},
+                   {"PROLIFIC_PID": "victim-pid-1", "STUDY_ID": "s", "SESSION_ID": "sess-guess"},
+                   {"PROLIFIC_PID": "VICTIM-PID-1 "[:-1].lower(), "SESSION_ID": ""}):
+        r = _arrive(client, params)
+        assert r.status_code == 403, params
+        assert r.json()["reason"] == "already_participated" and "token" not in r.json()
+        assert "already taken part" in r.json()["detail"]
+    assert owner.refresh() == owner.step  # untouched, not withdrawn
+    # the same attempt (same SESSION_ID) from another browser resumes exactly
+    other_browser = _arrive(client, dict(owner.params))
+    assert other_browser.status_code == 200 and other_browser.json()["resumed"] is True
+    assert other_browser.json()["step"] == owner.step
+
+
+def test_mturk_needs_the_same_assignment_to_resume(client: httpx.Client) -> None:
+    first = _arrive(client, {"workerId": "A1WORKER77", "assignmentId": "ASSIGN-1", "hitId": "H"})
+    assert first.status_code == 200
+    again = _arrive(client, {"workerId": "A1WORKER77", "assignmentId": "ASSIGN-1", "hitId": "H"})
+    assert again.status_code == 200 and again.json()["resumed"] is True
+    assert _arrive(client, {"workerId": "A1WORKER77", "assignmentId": "ASSIGN-2"}).status_code == 403
+    assert _arrive(client, {"workerId": "A1WORKER77"}).status_code == 403
+
+
+def test_a_shared_label_link_never_merges_two_people(client: httpx.Client, db_url: str) -> None:
+    a = Player(client, params={"label": "class-link-7"}, quiz_answers=DEMO_QUIZ)
+    a.arrive()
+    a.play(follow, until=lambda s: s["kind"] == "encounter")
+    b = Player(client, params={"label": "class-link-7"})
+    r = b.arrive()
+    assert r.json()["resumed"] is False and b.step["kind"] == "eligibility"
+    assert a.refresh()["kind"] == "encounter"  # the first person's place is theirs alone
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            people = s.scalar(select(func.count()).select_from(Identity).where(Identity.external_id == "class-link-7"))
+    finally:
+        db.dispose()
+    assert people == 2
+
+
+# -- test / simulated flags come only from the researcher's side ------------------------------
+
+def _flags(db_url: str, token: str) -> tuple[bool, bool] | None:
+    from trustscout.services.context import token_hash
+    from trustscout.store.models import SessionToken
+
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            row = s.execute(select(Session.simulated, Session.test).join(SessionToken, SessionToken.session_id == Session.id)
+                            .where(SessionToken.token_hash == token_hash(token))).first()
+    finally:
+        db.dispose()
+    return None if row is None else (bool(row[0]), bool(row[1]))
+
+
+def test_the_public_api_cannot_flag_a_session_simulated_or_test(client: httpx.Client, db_url: str) -> None:
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            before = s.scalar(select(func.count()).select_from(Session))
+    finally:
+        db.dispose()
+    for extra in ({"simulated": True}, {"test": True},
+                  {"simulated": True, "preview": mint_preview(b"not-the-server-secret", "demo", "simulated")},
+                  {"simulated": True, "preview": mint_preview(KEY, "other-study", "simulated")},
+                  {"simulated": True, "preview": mint_preview(KEY, "demo", "simulated", hours=1, now=0)},
+                  {"test": True, "preview": mint_preview(KEY, "demo", "simulated")},
+                  {"preview": "v1.e30.AAAA"}, {"preview": "garbage"}):
+        r = _arrive(client, {"label": "sneaky"}, **extra)
+        assert r.status_code == 403, extra
+        assert r.json()["reason"] in ("preview_required", "preview_token")
+    db = Database(db_url)
+    try:
+        with db.read() as s:
+            assert s.scalar(select(func.count()).select_from(Session)) == before  # nothing was created
+    finally:
+        db.dispose()
+    ok = _arrive(client, {"label": "bot"}, simulated=True, preview=mint_preview(KEY, "demo", "simulated"))
+    assert ok.status_code == 200
+    assert _flags(db_url, ok.json()["token"]) == (True, False)
+    plain = _arrive(client, {"label": "person"})
+    assert _flags(db_url, plain.json()["token"]) == (False, False)
+
+
+# -- a declined consent is remembered, pseudonymously -----------------------------------------
+
+def test_a_declined_id_comes_back_to_its_refusal_not_as_a_new_participant(client: httpx.Client, db_url: str) -> None:
+    params = {"PROLIFIC_PID": "decliner-back-1", "STUDY_ID": "st", "SESSION_ID": "sess-d1"}
+    p = Player(client, params=params)
+    p.arrive()
+    p.advance(follow)
+    assert p.submit({"accept": False}).json()["step"]["kind"] == "declined"
+    same = _arrive(client, params)
+    assert same.status_code == 200 and same.json()["step"]["kind"] == "declined" and same.json()["resumed"]
+    assert _arrive(client, {**params, "SESSION_ID": "sess-d2"}).status_code == 403
+    assert _arrive(client, {"PROLIFIC_PID": "decliner-back-1"}).status_code == 403
+    db = Database(db_url)
+    try:
+        assert _everywhere(db, "decliner-back-1") == [] and _everywhere(db, "sess-d1") == []
+        with db.read() as s:
+            sessions = s.scalar(select(func.count()).select_from(Session).join(
+                Identity, Identity.participant_id == Session.participant_id).where(Identity.platform == "prolific",
+                                                                                  Identity.external_id.is_(None)))
+    finally:
+        db.dispose()
+    assert sessions >= 1

@@ -19,6 +19,8 @@ from typing import Any
 
 import httpx
 
+from trustscout.sim.server import local_preview
+
 Step = dict[str, Any]
 Policy = Callable[[Step], str]
 TERMINAL = ("completion", "declined", "screened_out", "withdrawn", "expired")
@@ -79,9 +81,11 @@ class Player:
         return {"Authorization": f"Bearer {self.token}"}
 
     def arrive(self) -> httpx.Response:
-        r = self.client.post("/api/v1/sessions", json={
-            "study": self.study, "params": self.params, "screen": SCREEN,
-            "test": self.test, "simulated": self.simulated})
+        body: dict[str, Any] = {"study": self.study, "params": self.params, "screen": SCREEN}
+        if self.test or self.simulated:  # flagged only by a token signed with the server secret
+            kind = "test" if self.test else "simulated"
+            body.update({kind: True, "preview": local_preview(self.study, kind)})
+        r = self.client.post("/api/v1/sessions", json=body)
         r.raise_for_status()
         self.token, self.step = r.json()["token"], r.json()["step"]
         self.history.append(self.step)

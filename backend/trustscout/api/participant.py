@@ -6,7 +6,7 @@ from typing import Any
 
 from fastapi import APIRouter, Response
 
-from trustscout.api.deps import DbDep, TokenDep
+from trustscout.api.deps import DbDep, SettingsDep, TokenDep
 from trustscout.api.offload import JSONBytes, offload
 from trustscout.api.schemas import (
     ArriveIn,
@@ -17,6 +17,7 @@ from trustscout.api.schemas import (
     Problem,
     QuestionIn,
     QuestionOut,
+    Refused,
     StudyInfo,
     SubmitIn,
     SubmitOut,
@@ -24,6 +25,7 @@ from trustscout.api.schemas import (
 )
 from trustscout.services import participant as flow
 from trustscout.services import studies
+from trustscout.services.signing import server_key
 
 router = APIRouter(prefix="/api/v1", tags=["participant"])
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -44,11 +46,17 @@ async def study_info(slug: str, db: DbDep) -> Response:
     return JSONBytes(await offload(studies.public_info, db, slug))
 
 
-@router.post("/sessions", response_model=ArriveOut, responses=ERRORS)
-async def arrive(body: ArriveIn, db: DbDep) -> Response:
+ARRIVE_ERRORS: dict[int | str, dict[str, Any]] = {**ERRORS, 403: {
+    "model": Refused, "description": "Refused: this recruitment id already took part (another attempt), "
+    "or test/simulated without a valid preview token."}}
+
+
+@router.post("/sessions", response_model=ArriveOut, responses=ARRIVE_ERRORS)
+async def arrive(body: ArriveIn, db: DbDep, settings: SettingsDep) -> Response:
     screen = body.screen.model_dump() if body.screen else None
     params = {k: str(v) for k, v in body.params.items()}
-    return JSONBytes(await offload(flow.arrive, db, body.study, params, screen, body.test, body.simulated))
+    return JSONBytes(await offload(flow.arrive, db, body.study, params, screen, server_key(settings),
+                                   body.preview, body.test, body.simulated))
 
 
 @router.get("/session", response_model=CurrentOut, responses=ERRORS)

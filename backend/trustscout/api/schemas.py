@@ -28,6 +28,9 @@ class ArriveIn(BaseModel):
     study: str = Field(min_length=1, max_length=64)
     params: dict[str, str | int] = Field(default_factory=dict, max_length=50)
     screen: Screen | None = None
+    #: A preview token (console or ``trustscout token``); without one, ``test`` and
+    #: ``simulated`` must stay false (403 otherwise).
+    preview: str | None = Field(default=None, max_length=1000)
     test: bool = False
     simulated: bool = False
 
@@ -89,6 +92,13 @@ class StudyInfo(BaseModel):
 
 class Problem(BaseModel):
     detail: str
+
+
+class Refused(BaseModel):
+    detail: str
+    #: ``already_participated`` | ``preview_required`` | ``preview_token``
+    reason: str
+    contact: str | None = None
 
 
 class ConflictProblem(BaseModel):

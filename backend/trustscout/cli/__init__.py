@@ -32,7 +32,7 @@ def _optional_commands() -> list:  # type: ignore[type-arg]
     import importlib
 
     out = []
-    for name in ("db", "serve", "replay", "researcher", "export", "simulate"):
+    for name in ("db", "serve", "replay", "researcher", "export", "simulate", "token"):
         try:
             out.append(importlib.import_module(f"trustscout.cli.{name}"))
         except ModuleNotFoundError as exc:

@@ -2,7 +2,8 @@
 
 Against ``--url``, or against a server this command starts on the database in
 ``DATABASE_URL`` (the sessions stay there, flagged simulated, and exports leave them out by
-default).  A progress bar goes to stderr; the summary per condition to stdout (``--json``:
+default).  Sessions are flagged simulated by a preview token signed with the server secret:
+minted here for the server this command starts, passed with ``--token`` for ``--url``.  A progress bar goes to stderr; the summary per condition to stdout (``--json``:
 the summary as JSON with ``completed`` and ``failed``).  Exit status 1 when a session failed.
 """
 
@@ -21,7 +22,7 @@ from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
 from trustscout.sim.driver import RunSpec, run
 from trustscout.sim.humans import MODEL_NAMES
-from trustscout.sim.server import LocalServer, ServerError
+from trustscout.sim.server import LocalServer, ServerError, local_preview
 from trustscout.sim.summary import render, summarise
 
 
@@ -36,6 +37,9 @@ def register(sub: Any) -> None:
     p.add_argument("--participants", type=int, required=True, help="How many bots in total.")
     p.add_argument("--concurrency", type=int, default=10, help="Bots in a session at once.")
     p.add_argument("--url", help="A running server (default: start one on DATABASE_URL).")
+    p.add_argument("--token", default=os.environ.get("TRUSTSCOUT_SIMULATE_TOKEN"),
+                   help="With --url: a simulated-session token minted on that server with "
+                   "`trustscout token STUDY --kind simulated` (or TRUSTSCOUT_SIMULATE_TOKEN).")
     p.add_argument("--human-model", choices=MODEL_NAMES, default="follow")
     p.add_argument("--p-follow", type=float, default=0.5, help="Follow probability of --human-model random.")
     p.add_argument("--seed", type=int, default=0)
@@ -89,8 +93,14 @@ def simulate(args: argparse.Namespace) -> int:
     database_url = os.environ.get("DATABASE_URL")
     server: LocalServer | None = None
     if args.url:
+        if not args.token:
+            raise CommandError("against --url the bots need a token from that server: run "
+                               f"`trustscout token {args.study} --kind simulated` there and pass --token")
         url = args.url.rstrip("/")
+        token = args.token
     else:
+        # The server started here shares this process's settings, so its secret.
+        token = args.token or local_preview(args.study)
         if not database_url:
             from trustscout.settings import default_database_url
 
@@ -113,6 +123,7 @@ def simulate(args: argparse.Namespace) -> int:
             seed=args.seed,
             p_follow=args.p_follow,
             retry_for=args.retry_for,
+            preview=token,
         )
         with tqdm(total=args.participants, unit="participant", file=sys.stderr, desc="simulating") as bar:
             records = run(spec, key=key, on_done=lambda _r: bar.update(1))

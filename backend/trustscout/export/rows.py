@@ -24,26 +24,9 @@ from trustscout.export.writers import RawJSON
 from trustscout.store import export_reads as reads
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.config.surveys import ItemCfg, SurveyCfg
+from trustscout.study.scrub import scrub
 
-REMOVED = "[removed]"
 T = TypeVar("T")
-MIN_SCRUB_LEN = 4
-
-
-def scrub(value: Any, ids: set[str]) -> Any:
-    """Replace every recruitment id string inside ``value`` (recursively) by ``[removed]``."""
-    if not ids:
-        return value
-    if isinstance(value, str):
-        for ident in ids:
-            if len(ident) >= MIN_SCRUB_LEN and ident in value:
-                value = value.replace(ident, REMOVED)
-        return value
-    if isinstance(value, dict):
-        return {scrub(k, ids): scrub(v, ids) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [scrub(v, ids) for v in value]
-    return value
 
 
 def joined(values: Iterable[Any] | None) -> str | None:

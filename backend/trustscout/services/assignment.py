@@ -3,8 +3,9 @@
 Correct under truly concurrent arrivals: on SQLite the whole arrival runs in one
 ``BEGIN IMMEDIATE`` transaction (one writer at a time); on PostgreSQL it takes a
 transaction-scoped advisory lock per study before counting, so two arrivals never read
-the same counts, and the unique ``(study, platform, external_id)`` index makes a second
-identity for one person impossible.
+the same counts, and the unique ``(study, platform, id_key)`` index makes a second
+identity for one Prolific/MTurk person impossible.  ``label`` links are tags: each arrival
+without a token is a new participant, so two people given one link are never merged.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from typing import Any
 from sqlalchemy.orm import Session as Db
 
 from trustscout.services.configs import config_for
-from trustscout.services.errors import Invalid, NotFound
+from trustscout.services.errors import Invalid, NotFound, Refused
+from trustscout.services.signing import keyed_hash
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.models import Assignment, Identity, Participant, Session
@@ -54,8 +56,42 @@ def participant_code(db: Db) -> str:
             return code
 
 
+#: The link parameter that names one attempt of one person (resuming needs it to match).
+ATTEMPT_PARAM = {"prolific": "SESSION_ID", "mturk": "assignmentId"}
+
+
+def _already_participated(cfg: StudyConfig) -> Refused:
+    return Refused("already_participated", cfg.texts.already_participated, contact=cfg.texts.contact)
+
+
+def _resumable(db: Db, study_id: int, ident: tuple[str, str, dict[str, str]], key: bytes,
+               cfg: StudyConfig) -> tuple[Session | None, str, str | None]:
+    """``(session to resume or None, id_key, attempt_key)``; a known id on another attempt is refused.
+
+    The recruitment id alone is public enough (it travels in links and screenshots) that it
+    must not open someone's session: resuming from another browser needs the same attempt
+    credential as the first arrival (Prolific ``SESSION_ID``, MTurk ``assignmentId``).
+    """
+    platform, external, kept = ident
+    id_key = keyed_hash(key, "identity", study_id, platform, external)
+    attempt = kept.get(ATTEMPT_PARAM[platform], "").strip()
+    attempt_key = keyed_hash(key, "attempt", study_id, platform, external, attempt) if attempt else None
+    found = repo.identity(db, study_id, platform, external, id_key)
+    if found is None:
+        return None, id_key, attempt_key
+    sess = repo.latest_session(db, found.participant_id, for_update=True)
+    same = attempt_key is not None and (
+        found.attempt_key == attempt_key
+        or (found.attempt_key is None and (found.params or {}).get(ATTEMPT_PARAM[platform]) == attempt))
+    if sess is None or not same:
+        raise _already_participated(cfg)
+    if found.id_key is None:  # written before keyed hashes existed
+        found.id_key, found.attempt_key = id_key, attempt_key
+    return sess, id_key, attempt_key
+
+
 def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], test: bool,
-           simulated: bool, condition: str | None) -> tuple[Session, bool]:
+           simulated: bool, condition: str | None, key: bytes) -> tuple[Session, bool]:
     study = repo.study_by_slug(db, slug)
     if study is None or study.status != "active" or study.active_version_id is None:
         raise NotFound(f"no active study {slug!r}")
@@ -64,19 +100,19 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
     cfg, _plan = config_for(version.content_hash, lambda: version.config_json)
     now = utcnow()
     ident = external_identity(cfg, params, relaxed=test or simulated)
-    if ident is not None:
-        found = repo.identity(db, study.id, ident[0], ident[1])
-        if found is not None:
-            sess = repo.latest_session(db, found.participant_id, for_update=True)
-            if sess is not None:
-                return sess, False
+    id_key = attempt_key = None
+    if ident is not None and ident[0] != "label":  # a label is a tag: every arrival is new
+        resumed, id_key, attempt_key = _resumable(db, study.id, ident, key, cfg)
+        if resumed is not None:
+            return resumed, False
     repo.expire_idle(db, study.id, now - timedelta(minutes=cfg.flow.idle_timeout_minutes), now)
     participant = Participant(study_id=study.id, code=participant_code(db), created_at=now)
     db.add(participant)
     db.flush()
     if ident is not None:
         db.add(Identity(participant_id=participant.id, study_id=study.id, platform=ident[0],
-                        external_id=ident[1], params=ident[2], created_at=now))
+                        external_id=ident[1], params=ident[2], id_key=id_key,
+                        attempt_key=attempt_key, created_at=now))
     sess = Session(
         participant_id=participant.id, study_id=study.id, study_version_id=version.id,
         status="in_progress", phase="eligibility", position={}, seq=1, current_step={},

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
+from typing import Any
 
 from sqlalchemy.orm import Session as Db
 
@@ -17,6 +18,7 @@ from trustscout.study.conditions import find_cell
 from trustscout.study.config.design import Cell
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.flow import Plan, Position
+from trustscout.study.scrub import MIN_SCRUB_LEN, scrub
 
 
 def token_hash(token: str) -> str:
@@ -36,6 +38,16 @@ class Ctx:
     # (mission, within).  Only found rows are kept; creators put new rows in.
     runs: dict[int, MissionRun] = field(default_factory=dict)
     encounters: dict[tuple[int, int], Encounter] = field(default_factory=dict)
+    #: The participant's recruitment strings, read on the first ``scrub`` of the request.
+    scrub_ids: set[str] | None = None
+
+    def scrub(self, value: Any) -> Any:
+        """``value`` without the participant's recruitment ids: what is stored never holds them."""
+        if not _has_text(value):
+            return value
+        if self.scrub_ids is None:
+            self.scrub_ids = repo.scrub_strings(self.db, self.sess.participant_id)
+        return scrub(value, self.scrub_ids)
 
     def mission_run(self, mission_index: int) -> MissionRun | None:
         run = self.runs.get(mission_index)
@@ -69,6 +81,17 @@ class Ctx:
         limit = timedelta(minutes=self.cfg.flow.idle_timeout_minutes)
         last = aware(self.sess.last_activity_at)
         return last is not None and self.now - last > limit
+
+
+def _has_text(value: Any) -> bool:
+    """Whether ``value`` holds a string long enough to be an id (most payloads hold none)."""
+    if isinstance(value, str):
+        return len(value) >= MIN_SCRUB_LEN
+    if isinstance(value, dict):
+        return any(_has_text(k) or _has_text(v) for k, v in value.items())
+    if isinstance(value, list | tuple):
+        return any(_has_text(v) for v in value)
+    return False
 
 
 def load(db: Db, sess: Session, now: datetime | None = None) -> Ctx:

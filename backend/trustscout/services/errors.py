@@ -1,4 +1,4 @@
-"""Errors a service raises for the edges to translate (404, 409, 422)."""
+"""Errors a service raises for the edges to translate (403, 404, 409, 422)."""
 
 from __future__ import annotations
 
@@ -26,3 +26,14 @@ class Invalid(ServiceError):
     def __init__(self, problems: Sequence[tuple[tuple[str | int, ...], str]]) -> None:
         self.problems = list(problems)
         super().__init__("; ".join(f"{'.'.join(map(str, loc))}: {m}" for loc, m in self.problems))
+
+
+class Refused(ServiceError):
+    """The request is understood but not allowed (403): ``reason`` is a stable code the
+    participant pages use to pick their page; ``extra`` goes into the response body."""
+
+    def __init__(self, reason: str, detail: str, **extra: object) -> None:
+        super().__init__(detail)
+        self.reason = reason
+        self.detail = detail
+        self.extra = extra

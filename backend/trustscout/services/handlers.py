@@ -15,6 +15,7 @@ from trustscout.domain.sensors import ObservationModel
 from trustscout.services.context import Ctx
 from trustscout.services.errors import Invalid
 from trustscout.services.missions import ensure_run, resolve_encounter, run_setup
+from trustscout.services.privacy import decline_record
 from trustscout.services.stepper import placement, survey_id, survey_order
 from trustscout.store import repo
 from trustscout.store.base import aware
@@ -92,7 +93,7 @@ def eligibility(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     if not ok:
         ctx.sess.flags = {**ctx.sess.flags, "reason": "ineligible"}
         return "ineligible", {"eligible": False, "reason": "answers"}, None
-    ctx.sess.flags = {**ctx.sess.flags, "eligibility": values, "eligibility_seq": ctx.sess.seq}
+    ctx.sess.flags = {**ctx.sess.flags, "eligibility": ctx.scrub(values), "eligibility_seq": ctx.sess.seq}
     return "eligible", {"eligible": True, "reason": None}, None
 
 
@@ -109,7 +110,7 @@ def consent(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     ctx.sess.flags = flags
     if not accept:
         for ident in ctx.db.query(Identity).filter(Identity.participant_id == ctx.sess.participant_id):
-            ctx.db.delete(ident)  # a refusal is stored without identifiers
+            decline_record(ctx.db, ident)
         ctx.sess.screen = {}
         return "decline", None, None
     if answers:
@@ -126,7 +127,7 @@ def _add_response(ctx: Ctx, seq: int, sid: str, where: str, mission: int | None,
     ctx.db.add(SurveyResponse(
         session_id=ctx.sess.id, seq=seq, survey_id=sid, placement=where, mission_index=mission,
         after_trial=after_trial, item_id=item.id, item_type=item.type, shown_position=position,
-        value=value, reverse=item.reverse, subscale=item.subscale,
+        value=ctx.scrub(value), reverse=item.reverse, subscale=item.subscale,
         check_passed=attention_passed(item, value), robot_believed=believed, true_value=true,
         created_at=ctx.now,
     ))
@@ -200,7 +201,7 @@ def quiz(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
         ctx.db.add(SurveyResponse(
             session_id=ctx.sess.id, seq=ctx.sess.seq, survey_id="quiz", placement="quiz",
             item_id=question.id, item_type="choice", shown_position=position,
-            value=answers.get(question.id), check_passed=correct[question.id], created_at=ctx.now))
+            value=ctx.scrub(answers.get(question.id)), check_passed=correct[question.id], created_at=ctx.now))
     left = q.attempts - pos.quiz_attempt - 1
     feedback = {x.id: x.feedback for x in q.questions if not correct[x.id] and x.feedback}
     result = {"passed": passed, "correct": correct, "attempts_left": left, "feedback": feedback}
@@ -234,7 +235,7 @@ def _current_encounter(ctx: Ctx, pos: Position) -> Encounter:
 def prediction(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     enc = _current_encounter(ctx, pos)
     enc.prediction = _action(payload, "prediction")
-    enc.prediction_client = _client(payload)
+    enc.prediction_client = ctx.scrub(_client(payload))
     return "done", None, None
 
 
@@ -247,7 +248,7 @@ def encounter(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     enc = _current_encounter(ctx, pos)
     enc.choice = choice
     enc.chosen_at = ctx.now
-    enc.client = client
+    enc.client = ctx.scrub(client)
     enc.client_rendered_at = client.get("rendered_at")
     enc.client_chosen_at = client.get("chosen_at")
     enc.response_ms = client.get("response_ms")

@@ -15,8 +15,9 @@ from typing import Any
 from trustscout.domain.canonical import canonical_json, digest
 from trustscout.services import assignment
 from trustscout.services.context import Ctx, by_token, load, token_hash
-from trustscout.services.errors import Conflict, Invalid
+from trustscout.services.errors import Conflict, Invalid, Refused
 from trustscout.services.handlers import HANDLERS
+from trustscout.services.signing import BadToken, verify_preview
 from trustscout.services.stepper import enter, render
 from trustscout.store import repo
 from trustscout.store.database import Database
@@ -66,9 +67,18 @@ def _refresh_terminal(ctx: Ctx) -> None:
 
 
 def arrive(db: Database, study: str, params: dict[str, Any], screen: dict[str, Any] | None,
-           test: bool = False, simulated: bool = False, condition: str | None = None) -> dict[str, Any]:
+           key: bytes, preview: str | None = None, test: bool = False,
+           simulated: bool = False) -> dict[str, Any]:
+    """Start or resume a session.  ``test``/``simulated`` sessions need a ``preview`` token
+    signed with the server secret (minted by the console or the CLI); the flags a body
+    claims are checked against it, never taken on trust."""
+    kind, condition = _preview_kind(key, study, preview)
+    if (test or simulated) and kind != ("test" if test else "simulated"):
+        raise Refused("preview_required", "test and simulated sessions need a preview token from the "
+                      "researcher console or `trustscout token`")
     with db.write() as s:
-        sess, created = assignment.arrive(s, study, params, screen or {}, test, simulated, condition)
+        sess, created = assignment.arrive(s, study, params, screen or {}, kind == "test",
+                                          kind == "simulated", condition, key)
         ctx = load(s, sess)
         if created:
             pos = start(ctx.plan) if sess.status == "in_progress" else Position(Phase.SCREENED_OUT)
@@ -79,6 +89,16 @@ def arrive(db: Database, study: str, params: dict[str, Any], screen: dict[str, A
             ctx.sess.last_activity_at = ctx.now
         token = new_token(ctx)
         return {"token": token, **envelope(ctx), "resumed": not created}
+
+
+def _preview_kind(key: bytes, study: str, preview: str | None) -> tuple[str | None, str | None]:
+    if not preview:
+        return None, None
+    try:
+        claims = verify_preview(key, preview, study)
+    except BadToken as exc:
+        raise Refused("preview_token", str(exc)) from None
+    return str(claims["kind"]), claims.get("condition")
 
 
 def current(db: Database, token: str) -> dict[str, Any]:
@@ -95,10 +115,13 @@ def current(db: Database, token: str) -> dict[str, Any]:
 
 
 def submit(db: Database, token: str, seq: int, kind: str, payload: dict[str, Any]) -> dict[str, Any]:
-    phash = digest({"kind": kind, "payload": payload})
     with db.write() as s:
         ctx = by_token(s, token, for_update=True)
         sess = ctx.sess
+        # Stored and hashed without the participant's recruitment ids (an unkeyed hash of a
+        # payload holding an id would let anyone holding a guess test it).
+        stored = ctx.scrub(_stored_payload(payload))
+        phash = digest({"kind": kind, "payload": stored})
         if seq < sess.seq:
             rec = repo.step_record(s, sess.id, seq)
             if rec is not None and rec.payload_hash == phash:
@@ -110,11 +133,12 @@ def submit(db: Database, token: str, seq: int, kind: str, payload: dict[str, Any
         if _expire_if_idle(ctx):
             expired_at = sess.seq
         else:
-            return _submit(ctx, seq, kind, payload, phash)
+            return _submit(ctx, seq, kind, payload, phash, stored)
     raise Conflict("the session expired after being idle too long", expired_at)
 
 
-def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str) -> dict[str, Any]:
+def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str,
+            stored: dict[str, Any]) -> dict[str, Any]:
     s, sess = ctx.db, ctx.sess
     pos = ctx.pos
     if pos.terminal:
@@ -132,7 +156,7 @@ def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str) 
     move_to(ctx, nxt, chosen)
     response = {"step": sess.current_step, "result": result}
     repo.add_step(s, session_id=sess.id, seq=seq, kind=kind, payload_hash=phash,
-                  payload=_stored_payload(payload), response=response, created_at=ctx.now)
+                  payload=stored, response=response, created_at=ctx.now)
     return response
 
 
@@ -165,7 +189,7 @@ def events(db: Database, token: str, items: list[dict[str, Any]]) -> None:
         ctx = by_token(s, token, for_update=True)
         for item in items:
             s.add(Event(session_id=ctx.sess.id, type=item["type"], client_at=item.get("at"),
-                        step_seq=ctx.sess.seq, data=item.get("data") or {}, received_at=ctx.now))
+                        step_seq=ctx.sess.seq, data=ctx.scrub(item.get("data") or {}), received_at=ctx.now))
         if ctx.sess.status == "in_progress" and not ctx.idle_expired():
             ctx.sess.last_activity_at = ctx.now
 

@@ -1,19 +1,26 @@
-"""Deleting or anonymising one participant's data on request, by recruitment id (audited).
+"""Deleting or anonymising one participant's data on request (audited), and the record a
+declined consent leaves.
 
 The only deletions in the application.  *Delete* removes every row of the participant's
-sessions and the participant; *anonymise* removes only the identity (the link to the
-person), keeping the pseudonymous research data.  The audit entry records the request by
-the SHA-256 of the external id, never the id itself.
+sessions and the participant.  *Anonymise* first removes the participant's recruitment ids
+from everything stored (survey answers, step payloads, events, client data, flags — matched
+case-insensitively, as the export does), then the identity row (the link to the person)
+and the session tokens (no browser can add to the data afterwards); the pseudonymous
+research data stay.  A participant is named by a recruitment id or by participant code.
+
+The audit entry records the request by a keyed hash (HMAC with the server secret) of what
+was typed, never by the id itself nor by a plain hash anyone could test guesses against.
 """
 
 from __future__ import annotations
 
-import hashlib
 from typing import Any
 
 from sqlalchemy import delete, select
+from sqlalchemy.orm import Session as Db
 
-from trustscout.services.errors import NotFound
+from trustscout.services.errors import Invalid, NotFound
+from trustscout.services.signing import keyed_hash
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.database import Database
@@ -31,57 +38,113 @@ from trustscout.store.models import (
     Session,
     SessionToken,
     Step,
+    Study,
     SurveyResponse,
 )
+from trustscout.study.scrub import scrub
 
 #: Children first, so foreign keys hold at every statement.
 SESSION_TABLES = (LearningUpdate, Question, SurveyResponse, Event, Step, Consent, Encounter,
                   MissionRun, SessionToken, Assignment)
+#: Columns that hold what a participant typed or their browser sent.
+FREE_COLUMNS = ((SurveyResponse, ("value",)), (Step, ("payload",)), (Event, ("data",)),
+                (Encounter, ("client", "prediction_client", "viewport")))
 
 
-def _find(s: Any, slug: str, external_id: str) -> tuple[Any, Identity]:
+def decline_record(db: Db, ident: Identity) -> None:
+    """What a declined consent keeps of the identity: the keyed hashes only.
+
+    The plain ids go; the keyed hash of the id stays, so the same person arriving again is
+    recognised (resumed on the same attempt, refused on another) instead of being assigned
+    afresh.  Labels (tags) and rows from before keyed hashes are removed whole.
+    """
+    if ident.platform == "label" or ident.id_key is None:
+        db.delete(ident)
+        return
+    ident.external_id = None
+    ident.params = {}
+
+
+def _find(s: Db, slug: str, ref: str, key: bytes) -> tuple[Study, Participant]:
     study = repo.study_by_slug(s, slug)
     if study is None:
         raise NotFound(f"no study {slug!r}")
-    ident = s.scalar(select(Identity).where(Identity.study_id == study.id,
-                                            Identity.external_id == external_id))
-    if ident is None:
-        raise NotFound(f"no participant with that external id in study {slug!r}")
-    return study, ident
+    matches = list(s.scalars(select(Identity).where(Identity.study_id == study.id,
+                                                    Identity.external_id == ref)))
+    if len(matches) > 1:
+        raise Invalid([(("external_id",), f"{len(matches)} participants arrived with this label; "
+                        "erase them one by one from their timeline pages (by participant code)")])
+    if not matches:
+        matches = [i for platform in ("prolific", "mturk")
+                   if (i := s.scalar(select(Identity).where(
+                       Identity.study_id == study.id, Identity.platform == platform,
+                       Identity.id_key == keyed_hash(key, "identity", study.id, platform, ref)))) is not None]
+    if matches:
+        participant = s.get(Participant, matches[0].participant_id)
+    else:
+        participant = s.scalar(select(Participant).where(Participant.study_id == study.id,
+                                                         Participant.code == ref))
+    if participant is None:
+        raise NotFound(f"no participant with that recruitment id or code in study {slug!r}")
+    return study, participant
 
 
-def delete_participant(db: Database, slug: str, external_id: str, actor: str) -> dict[str, Any]:
+def _session_ids(s: Db, participant_id: int) -> list[int]:
+    return list(s.scalars(select(Session.id).where(Session.participant_id == participant_id)))
+
+
+def _audit(s: Db, key: bytes, study: Study, actor: str, action: str, ref: str,
+           summary: dict[str, Any]) -> None:
+    s.add(AuditLog(at=utcnow(), actor=actor, action=action, target=study.slug,
+                   details={**summary, "ref_hmac": keyed_hash(key, "audit", study.id, ref)}))
+
+
+def delete_participant(db: Database, slug: str, ref: str, actor: str, key: bytes) -> dict[str, Any]:
     with db.write() as s:
-        study, ident = _find(s, slug, external_id)
-        participant = s.get(Participant, ident.participant_id)
-        assert participant is not None
-        session_ids = list(s.scalars(select(Session.id).where(Session.participant_id == participant.id)))
+        study, participant = _find(s, slug, ref, key)
+        session_ids = _session_ids(s, participant.id)
         counts: dict[str, int] = {}
         for table in SESSION_TABLES:
             r = s.execute(delete(table).where(table.session_id.in_(session_ids)))  # type: ignore[attr-defined]
             counts[table.__tablename__] = int(r.rowcount or 0)  # type: ignore[attr-defined]
         s.execute(delete(Session).where(Session.id.in_(session_ids)))
-        s.delete(ident)
+        s.execute(delete(Identity).where(Identity.participant_id == participant.id))
         s.flush()
         s.delete(participant)
         summary = {"participant": participant.code, "sessions": len(session_ids), "rows": counts}
-        s.add(AuditLog(at=utcnow(), actor=actor, action="participant.delete", target=study.slug,
-                       details={**summary, "external_id_sha256": _h(external_id)}))
+        _audit(s, key, study, actor, "participant.delete", ref, summary)
         return summary
 
 
-def anonymise_participant(db: Database, slug: str, external_id: str, actor: str) -> dict[str, Any]:
+def scrub_stored(s: Db, session_ids: list[int], ids: set[str]) -> int:
+    """Remove ``ids`` from every free-text column of ``session_ids``' rows; rows changed."""
+    changed = 0
+    if not ids or not session_ids:
+        return 0
+    for model, columns in FREE_COLUMNS:
+        for row in s.scalars(select(model).where(model.session_id.in_(session_ids))):  # type: ignore[attr-defined]
+            for col in columns:
+                value = getattr(row, col)
+                clean = scrub(value, ids)
+                if clean != value:
+                    setattr(row, col, clean)
+                    changed += 1
+    for sess in s.scalars(select(Session).where(Session.id.in_(session_ids))):
+        clean = scrub(sess.flags, ids)
+        if clean != sess.flags:
+            sess.flags = clean
+            changed += 1
+    return changed
+
+
+def anonymise_participant(db: Database, slug: str, ref: str, actor: str, key: bytes) -> dict[str, Any]:
     with db.write() as s:
-        study, ident = _find(s, slug, external_id)
-        participant = s.get(Participant, ident.participant_id)
-        assert participant is not None
-        s.delete(ident)
+        study, participant = _find(s, slug, ref, key)
+        session_ids = _session_ids(s, participant.id)
+        scrubbed = scrub_stored(s, session_ids, repo.scrub_strings(s, participant.id))
+        s.execute(delete(Identity).where(Identity.participant_id == participant.id))
+        s.execute(delete(SessionToken).where(SessionToken.session_id.in_(session_ids)))
         participant.anonymised_at = utcnow()
-        summary = {"participant": participant.code}
-        s.add(AuditLog(at=utcnow(), actor=actor, action="participant.anonymise", target=study.slug,
-                       details={**summary, "external_id_sha256": _h(external_id)}))
+        summary = {"participant": participant.code, "scrubbed_values": scrubbed}
+        _audit(s, key, study, actor, "participant.anonymise", ref, summary)
         return summary
-
-
-def _h(value: str) -> str:
-    return hashlib.sha256(value.encode("utf-8")).hexdigest()

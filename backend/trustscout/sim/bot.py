@@ -107,6 +107,7 @@ class Bot:
         retry_for: float = 60.0,
         ask_questions: bool = True,
         simulated: bool = True,
+        preview: str = "",
     ) -> None:
         self.client = client
         self.study = study
@@ -117,6 +118,8 @@ class Bot:
         self.retry_for = retry_for
         self.ask_questions = ask_questions
         self.simulated = simulated
+        #: The signed token that makes the session ``simulated`` (see ``trustscout token``).
+        self.preview = preview
         self.record = SessionRecord(label=label)
         self._token = ""
         self._quiz_prev: dict[str, Any] = {}
@@ -169,12 +172,9 @@ class Bot:
         return self.record
 
     async def _play(self) -> None:
-        arrival = {
-            "study": self.study,
-            "params": {"label": self.record.label},
-            "screen": SCREEN,
-            "simulated": self.simulated,
-        }
+        arrival: dict[str, Any] = {"study": self.study, "params": {"label": self.record.label}, "screen": SCREEN}
+        if self.simulated:
+            arrival.update(simulated=True, preview=self.preview or None)
         data = await self._json("POST", "/api/v1/sessions", "POST /sessions", arrival)
         self._token = data["token"]
         self.record.condition = data.get("condition")

@@ -45,6 +45,9 @@ class RunSpec:
     p_follow: float = 0.5
     retry_for: float = 60.0
     run_id: str = ""
+    #: A simulated-session token signed with the server's secret (``sim.server.local_preview``
+    #: for a server sharing this machine's settings, ``trustscout token`` for any other).
+    preview: str = ""
 
     def __post_init__(self) -> None:
         if self.participants < 1:
@@ -104,6 +107,7 @@ async def run_bots(
                     key=key,
                     think=think(random.Random(f"think:{spec.seed}:{i}")) if think else no_think,
                     retry_for=spec.retry_for,
+                    preview=spec.preview,
                 )
                 try:
                     record = await bot.run()

@@ -37,7 +37,7 @@ def conditions_by_label(database_url: str, slug: str, labels: Iterable[str]) -> 
             if study is None:
                 return out
             for label in labels:
-                ident = repo.identity(s, study.id, "label", label)
+                ident = repo.label_identity(s, study.id, label)
                 session = repo.latest_session(s, ident.participant_id) if ident else None
                 cond = s.get(Condition, session.condition_id) if session and session.condition_id else None
                 if cond is not None:

@@ -30,6 +30,14 @@ class ServerError(RuntimeError):
     pass
 
 
+def local_preview(study: str, kind: str = "simulated", hours: float = 24.0) -> str:
+    """A preview token for a server started with this process's settings (same secret)."""
+    from trustscout.services.signing import mint_preview, server_key
+    from trustscout.settings import Settings
+
+    return mint_preview(server_key(Settings()), study, kind, hours=hours)
+
+
 class LocalServer:
     """``with LocalServer(database_url) as srv: srv.url``."""
 

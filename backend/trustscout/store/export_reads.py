@@ -229,7 +229,8 @@ def identifiers(s: DbSession, scope: Scope) -> dict[int, set[str]]:
     out: dict[int, set[str]] = {}
     for sid, ext, params in s.execute(stmt):
         found = out.setdefault(sid, set())
-        found.add(str(ext))
+        if ext:
+            found.add(str(ext))
         found.update(str(v) for v in (params or {}).values() if v not in (None, ""))
     return out
 
@@ -353,7 +354,8 @@ def payees(s: DbSession, study_id: int) -> list[dict[str, Any]]:
         select(Session.id, Session.status, Session.flags, Session.current_step, Session.study_version_id,
                Identity.platform, Identity.external_id)
         .join(Identity, Identity.participant_id == Session.participant_id)
-        .where(Session.study_id == study_id, Session.test.is_(False), Session.simulated.is_(False))
+        .where(Session.study_id == study_id, Session.test.is_(False), Session.simulated.is_(False),
+               Identity.external_id.is_not(None))
         .order_by(Session.id)
     )
     return [dict(zip(("session_id", "status", "flags", "step", "version_id", "platform", "external_id"), r, strict=True))

@@ -9,7 +9,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import Boolean, ForeignKey, Integer, String, UniqueConstraint
+from sqlalchemy import Boolean, ForeignKey, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from trustscout.store.base import Base, utcnow
@@ -27,8 +27,21 @@ class Participant(Base):
 
 
 class Identity(Base):
+    """A participant's recruitment identity, apart from the research data.
+
+    ``external_id`` and ``params`` hold the plain ids while the link to the person is kept
+    (for payments, resuming and scrubbing).  ``id_key`` and ``attempt_key`` are keyed hashes
+    (HMAC with the server secret) of the id and of the attempt credential (Prolific's
+    ``SESSION_ID``, MTurk's ``assignmentId``): after a declined consent the plain ids are
+    cleared and only these remain, so the same person is recognised without being stored.
+    ``label`` rows are tags: many participants may share one.
+    """
+
     __tablename__ = "identity"
-    __table_args__ = (UniqueConstraint("study_id", "platform", "external_id"),)
+    __table_args__ = (
+        Index("ix_identity_study_id_platform_external_id", "study_id", "platform", "external_id"),
+        Index("uq_identity_study_id_platform_id_key", "study_id", "platform", "id_key", unique=True),
+    )
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     participant_id: Mapped[int] = mapped_column(
@@ -36,8 +49,10 @@ class Identity(Base):
     )
     study_id: Mapped[int] = mapped_column(Integer, ForeignKey("study.id"))
     platform: Mapped[str] = mapped_column(String(16))
-    external_id: Mapped[str] = mapped_column(String(200))
+    external_id: Mapped[str | None] = mapped_column(String(200), nullable=True)
     params: Mapped[dict[str, Any]] = mapped_column(default=dict)
+    id_key: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    attempt_key: Mapped[str | None] = mapped_column(String(64), nullable=True)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
 
 

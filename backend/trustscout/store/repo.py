@@ -120,10 +120,29 @@ def session_by_token(db: Db, token_hash: str, for_update: bool = False) -> Sessi
     return db.scalar(_BY_TOKEN_FOR_UPDATE if for_update else _BY_TOKEN, {"token_hash": token_hash})
 
 
-def identity(db: Db, study_id: int, platform: str, external_id: str) -> Identity | None:
-    return db.scalar(select(Identity).where(Identity.study_id == study_id,
-                                            Identity.platform == platform,
-                                            Identity.external_id == external_id))
+def identity(db: Db, study_id: int, platform: str, external_id: str, id_key: str) -> Identity | None:
+    """A Prolific/MTurk person's identity: by the plain id, or by its keyed hash once cleared."""
+    base = select(Identity).where(Identity.study_id == study_id, Identity.platform == platform)
+    found = db.scalar(base.where(Identity.external_id == external_id).limit(1))
+    return found if found is not None else db.scalar(base.where(Identity.id_key == id_key))
+
+
+def label_identity(db: Db, study_id: int, label: str) -> Identity | None:
+    """The latest participant who arrived with ``label`` (labels are tags, not unique)."""
+    return db.scalar(select(Identity).where(Identity.study_id == study_id, Identity.platform == "label",
+                                            Identity.external_id == label)
+                     .order_by(Identity.id.desc()).limit(1))
+
+
+def scrub_strings(db: Db, participant_id: int) -> set[str]:
+    """The recruitment strings of a participant (its id and link parameters), to scrub them."""
+    out: set[str] = set()
+    for ext, params in db.execute(select(Identity.external_id, Identity.params)
+                                  .where(Identity.participant_id == participant_id)):
+        if ext:
+            out.add(str(ext))
+        out.update(str(v) for v in (params or {}).values() if v not in (None, ""))
+    return out
 
 
 def latest_session(db: Db, participant_id: int, for_update: bool = False) -> Session | None:

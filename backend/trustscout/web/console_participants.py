@@ -11,6 +11,7 @@ from starlette.concurrency import run_in_threadpool
 
 from trustscout.services import console as views
 from trustscout.services import privacy
+from trustscout.services.signing import server_key
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
 
@@ -29,12 +30,14 @@ async def timeline(request: Request, slug: str, code: str, user: Researcher) -> 
     return render(request, "timeline.html", slug=slug, t=data)
 
 
-def _erase(request: Request, slug: str, external_id: str, action: str, actor: str) -> dict[str, object]:
+def _erase(request: Request, slug: str, ref: str, action: str, actor: str) -> dict[str, object]:
+    """``ref``: a recruitment id or a participant code."""
     db = request.app.state.db
+    key = server_key(request.app.state.settings)
     if action == "delete":
-        return privacy.delete_participant(db, slug, external_id, actor)
+        return privacy.delete_participant(db, slug, ref, actor, key)
     if action == "anonymise":
-        return privacy.anonymise_participant(db, slug, external_id, actor)
+        return privacy.anonymise_participant(db, slug, ref, actor, key)
     raise HTTPException(422, "action must be delete or anonymise")
 
 
@@ -63,8 +66,7 @@ async def erase_by_code(
     """From the timeline: confirm by typing the participant code."""
     if confirm.strip() != code:
         raise HTTPException(422, f"type the participant code {code} to confirm")
-    ext = await run_in_threadpool(views.external_id_of, request.app.state.db, slug, code)
-    await run_in_threadpool(_erase, request, slug, ext, action, user.email)
+    await run_in_threadpool(_erase, request, slug, code, action, user.email)
     verb = "deleted" if action == "delete" else "anonymised"
     return render(request, "message.html", title="Done", warning=False, back=f"{PREFIX}/studies/{slug}",
                   message=f"Participant {code} {verb}; the audit log records the request.")

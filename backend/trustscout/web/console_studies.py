@@ -3,7 +3,6 @@ the live monitor and test-session previews."""
 
 from __future__ import annotations
 
-import secrets
 from pathlib import Path
 from typing import Annotated
 
@@ -12,19 +11,21 @@ from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse,
 from starlette.concurrency import run_in_threadpool
 
 from trustscout.services import console as views
-from trustscout.services import participant as flow
 from trustscout.services import robot_texts, studies
 from trustscout.services.errors import NotFound
+from trustscout.services.signing import mint_preview, server_key
 from trustscout.settings import PROJECT_ROOT
 from trustscout.store import researchers as audit_repo
+from trustscout.study.conditions import cells
 from trustscout.study.config import ConfigError
-from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
 
 router = APIRouter(prefix=PREFIX, include_in_schema=False)
 CONFIG_DIR = PROJECT_ROOT / "experiment_configs"
 MAX_CONFIG_BYTES = 2 << 20
+#: How long a console preview link can start test sessions.
+PREVIEW_HOURS = 12.0
 
 
 def _db(request: Request):  # type: ignore[no-untyped-def]
@@ -151,21 +152,23 @@ async def monitor_page(request: Request, slug: str, user: Researcher) -> Respons
 async def preview(
     request: Request, slug: str, user: Changing, condition: Annotated[str, Form(max_length=300)] = "",
 ) -> Response:
-    """Start a test session in ``condition`` and open it in the participant pages.
+    """Open the participant pages in a test session in ``condition``.
 
-    The session is created here (flagged ``test``, the condition forced) under a one-off
-    recruitment id; the participant page, opened with that id, resumes exactly this session.
+    The link carries a preview token signed with the server secret (valid for
+    :data:`PREVIEW_HOURS`): the participant page's arrival with it starts a session
+    flagged ``test`` in that condition.  Nothing else can flag a session ``test``.
     """
-    db = _db(request)
-    view = await run_in_threadpool(views.study_view, db, slug)
-    platform = view.config.recruitment.platform if view.config else "any"
-    param = PLATFORM_PARAMS["label" if platform == "any" else platform][0]
-    ident = f"preview-{secrets.token_hex(8)}"
-    await run_in_threadpool(flow.arrive, db, slug, {param: ident}, {}, True, False, condition)
+    view = await run_in_threadpool(views.study_view, _db(request), slug)
+    if view.status != "active" or view.config is None:
+        raise NotFound(f"no active study {slug!r}")
+    if condition and condition not in {c.id for c in cells(view.config)}:
+        raise HTTPException(422, f"unknown condition {condition!r}")
+    token = mint_preview(server_key(request.app.state.settings), slug, "test", hours=PREVIEW_HOURS,
+                         condition=condition or None)
 
     def note() -> None:
-        with db.write() as s:
+        with _db(request).write() as s:
             audit_repo.audit(s, user.email, "preview.start", slug, {"condition": condition})
 
     await run_in_threadpool(note)
-    return RedirectResponse(f"/s/{slug}?{param}={ident}", status_code=303)
+    return RedirectResponse(f"/s/{slug}?preview={token}", status_code=303)

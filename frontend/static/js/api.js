@@ -60,9 +60,14 @@ export class Api {
 
   get token() { return this.store.get(); }
 
-  /** Arrive (start or resume) → {token, step, ui, resumed}; the token is kept. */
-  async start(study, params, screen, test = false) {
-    const out = await this.request("POST", "/sessions", { study, params, screen, test }, { auth: false });
+  /** Arrive (start or resume) → {token, step, ui, resumed}; the token is kept. A `preview`
+   * link parameter (the console's signed test-session token) travels apart from the
+   * recruitment parameters. */
+  async start(study, params, screen) {
+    const { preview, ...recruitment } = params;
+    const body = { study, params: recruitment, screen };
+    if (preview) body.preview = preview;
+    const out = await this.request("POST", "/sessions", body, { auth: false });
     this.store.set(out.token);
     return out;
   }

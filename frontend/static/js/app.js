@@ -165,12 +165,26 @@ function screenTooSmall() {
 
 async function start() {
   try {
-    const out = await api.start(shell.slug, params, ctx.screen(), Boolean(shell.test));
+    const out = await api.start(shell.slug, params, ctx.screen());
     applyUi(out.ui);
     return await show(out.step);
   } catch (err) {
+    if (err instanceof ApiError && err.status === 403 && err.body.reason === "already_participated") {
+      return refused(err.body);
+    }
     fatal(new Error(fmt(S.start_failed, { message: err.message })));
   }
+}
+
+/** This recruitment id already took part (or started elsewhere): say so, open nothing. */
+function refused(body) {
+  withdrawLink.hidden = true;
+  document.documentElement.dataset.step = "refused";
+  main.replaceChildren(h("section", { "data-refused": body.reason },
+    h("h1", { tabindex: "-1" }, S.refused_title),
+    h("p", {}, body.detail),
+    body.contact ? h("p", {}, fmt(S.refused_contact, { contact: body.contact })) : null));
+  main.querySelector("h1").focus();
 }
 
 async function boot() {

@@ -92,6 +92,14 @@ class TextsCfg(Frozen):
     failed_checks: str = "Unfortunately your answers did not meet the study's requirements."
     withdrawn: str = "You have withdrawn from the study. Your answers will not be used."
     expired: str = "Your session expired because it was idle for too long."
+    already_participated: str = (
+        "Our records show that this recruitment id has already taken part in this study, "
+        "or started it in another browser. Each person can take part only once. To continue "
+        "a session you started, open the study in the same browser, or use the link from "
+        "your recruitment site again (it carries your session)."
+    )
+    contact: str | None = Field(default=None, max_length=500,
+                                description="Who participants can write to (shown on refusal pages).")
     robot_name: str = "Scout"
     variants: list[TextVariant] = Field(default_factory=list)
     questions: dict[str, str] = Field(
