@@ -70,7 +70,7 @@ def test_login_load_fix_preview_and_export(page: Page, console_server: str, tmp_
 
     # Preview the transparent condition: the participant pages, in a test session.
     page.get_by_test_id("preview-transparent").click()
-    expect(page).to_have_url(re.compile(r"/s/e2edemo\?label=preview-[0-9a-f]{16}$"))
+    expect(page).to_have_url(re.compile(r"/s/e2edemo\?preview=v1\.[\w-]+\.[\w-]+$"))
     player = Player(page)
     player.wait_for_step()
     step = player.step()

@@ -197,6 +197,27 @@ def test_a_second_tab_and_a_stale_page_land_on_the_current_step(server: Server, 
     assert chosen[0][0] == 1
 
 
+def test_another_browser_needs_the_same_prolific_session_to_resume(server: Server, page: Page, browser: Any) -> None:
+    pid = new_pid()
+    player = Player(page)
+    player.arrive(server.url, ASK_SLUG, PROLIFIC_PID=pid, STUDY_ID="st", SESSION_ID="attempt-1")
+    step = player.play_until("encounter")
+    page.reload()  # the same browser resumes from its stored token
+    assert player.wait_for_step()["seq"] == step["seq"]
+    context = browser.new_context(viewport={"width": 1440, "height": 900})
+    try:
+        stranger = context.new_page()
+        stranger.goto(f"{server.url}/s/{ASK_SLUG}?PROLIFIC_PID={pid}")  # the bare id: refused
+        stranger.locator("[data-refused=already_participated]").wait_for()
+        assert "already taken part" in stranger.locator("main").inner_text()
+        assert stranger.get_by_test_id("withdraw").is_hidden()
+        same = Player(context.new_page())  # the same attempt from another browser: resumes
+        again = same.arrive(server.url, ASK_SLUG, PROLIFIC_PID=pid, STUDY_ID="st", SESSION_ID="attempt-1")
+        assert again["seq"] == step["seq"] and again["kind"] == "encounter"
+    finally:
+        context.close()
+
+
 def test_a_dropped_connection_shows_a_notice_and_the_choice_arrives_once(server: Server, page: Page) -> None:
     player = Player(page)
     pid = new_pid()

@@ -42,7 +42,7 @@ def test_a_killed_server_resumes_without_losing_or_duplicating_an_encounter(serv
 
 
 def test_an_idle_session_expires_frees_its_slot_and_shows_the_expiry_code(client: httpx.Client, db_url: str) -> None:
-    p = Player(client, params={"PROLIFIC_PID": "idle-one"}, quiz_answers=DEMO_QUIZ)
+    p = Player(client, params={"PROLIFIC_PID": "idle-one", "SESSION_ID": "idle-attempt"}, quiz_answers=DEMO_QUIZ)
     p.arrive()
     p.play(follow, until=lambda s: s["kind"] == "encounter")
     db = Database(db_url)
@@ -53,7 +53,7 @@ def test_an_idle_session_expires_frees_its_slot_and_shows_the_expiry_code(client
                       .values(last_activity_at=utcnow() - timedelta(minutes=31)))
         step = p.refresh()
         assert step["kind"] == "expired" and step["completion_code"] == "DEMO-EXPIRED"
-        again = Player(client, params={"PROLIFIC_PID": "idle-one"})
+        again = Player(client, params={"PROLIFIC_PID": "idle-one", "SESSION_ID": "idle-attempt"})
         again.arrive()
         assert again.step["kind"] == "expired"  # neither resumed nor reassigned
         r = p.submit({"choice": "gear"}, step={"seq": step["seq"], "kind": "encounter"})

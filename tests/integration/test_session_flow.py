@@ -77,12 +77,13 @@ def test_a_participant_plays_the_demo_to_its_completion_code(client: httpx.Clien
 
 
 def test_refresh_and_a_second_tab_land_on_the_same_step(client: httpx.Client) -> None:
-    p = Player(client, params={"label": "tabs"}, quiz_answers=DEMO_QUIZ)
+    link = {"PROLIFIC_PID": "tabs-pid", "STUDY_ID": "s", "SESSION_ID": "tabs-session"}
+    p = Player(client, params=link, quiz_answers=DEMO_QUIZ)
     p.arrive()
     p.play(follow, until=lambda s: s["kind"] == "encounter")
     again = p.refresh()
     assert json.dumps(again, sort_keys=True) == json.dumps(p.step, sort_keys=True)
-    second = Player(client, params={"label": "tabs"})
+    second = Player(client, params=dict(link))  # the same attempt, without this tab's token
     second.arrive()
     assert second.token != p.token
     assert second.step == p.step

@@ -24,6 +24,7 @@ from tests.support.databases import DEMO, fresh_database, load_config
 from tests.support.server import serving
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.driver import RunSpec, run_bots
+from trustscout.sim.server import local_preview
 from trustscout.sim.wire import LeanClient
 from trustscout.study.config import load_file
 
@@ -307,7 +308,7 @@ def test_lean_bots_complete_their_sessions_against_a_real_server(tmp_path: Path)
         load_config(url)
         key = AnswerKey.from_config(load_file(DEMO))
         with serving(url, log=tmp_path / "server.log") as srv:
-            spec = RunSpec(srv.url, "demo", 3, 3, seed=3, retry_for=30.0)
+            spec = RunSpec(srv.url, "demo", 3, 3, seed=3, retry_for=30.0, preview=local_preview("demo"))
             records = asyncio.run(run_bots(spec, key=key, lean=True))
     assert len(records) == 3
     assert [(r.completed, r.error) for r in records] == [(True, None)] * 3
