@@ -260,7 +260,8 @@ def test_the_public_api_cannot_flag_a_session_simulated_or_test(client: httpx.Cl
                   {"simulated": True, "preview": mint_preview(KEY, "other-study", "simulated")},
                   {"simulated": True, "preview": mint_preview(KEY, "demo", "simulated", hours=1, now=0)},
                   {"test": True, "preview": mint_preview(KEY, "demo", "simulated")},
-                  {"preview": "v1.e30.AAAA"}, {"preview": "garbage"}):
+                  {"preview": "v1.e30.AAAA"}, {"preview": "garbage"}, {"preview": "v1.é.ü"},
+                  {"preview": "v1." + "A" * 900 + ".x"}):
         r = _arrive(client, {"label": "sneaky"}, **extra)
         assert r.status_code == 403, extra
         assert r.json()["reason"] in ("preview_required", "preview_token")
@@ -270,6 +271,7 @@ def test_the_public_api_cannot_flag_a_session_simulated_or_test(client: httpx.Cl
             assert s.scalar(select(func.count()).select_from(Session)) == before  # nothing was created
     finally:
         db.dispose()
+    assert _arrive(client, {"label": "sneaky"}, preview="v1." + "A" * 2000).status_code == 422  # too long
     ok = _arrive(client, {"label": "bot"}, simulated=True, preview=mint_preview(KEY, "demo", "simulated"))
     assert ok.status_code == 200
     assert _flags(db_url, ok.json()["token"]) == (True, False)
