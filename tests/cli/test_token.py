@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from tests.conftest import TEST_SECRET
+
 from trustscout.cli import main
 from trustscout.services.signing import BadToken, verify_preview
 

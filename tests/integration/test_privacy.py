@@ -19,7 +19,15 @@ from trustscout.export.archive import archive_chunks
 from trustscout.services import privacy
 from trustscout.services.signing import mint_preview
 from trustscout.store.database import Database
-from trustscout.store.models import AuditLog, Consent, Encounter, Identity, Participant, Session, SurveyResponse
+from trustscout.store.models import (
+    AuditLog,
+    Consent,
+    Encounter,
+    Identity,
+    Participant,
+    Session,
+    SurveyResponse,
+)
 
 DEMO_QUIZ = {"gear_cost": "Three minutes", "who_decides": "You"}
 

@@ -21,6 +21,10 @@ from trustscout.study.flow import Plan, Position
 from trustscout.study.scrub import MIN_SCRUB_LEN, scrub
 
 
+_SCRUB_CACHE: dict[tuple[int, int, int], frozenset[str]] = {}
+_SCRUB_CACHE_MAX = 20_000
+
+
 def token_hash(token: str) -> str:
     return hashlib.sha256(token.encode("utf-8")).hexdigest()
 
@@ -46,7 +50,17 @@ class Ctx:
         if not _has_text(value):
             return value
         if self.scrub_ids is None:
-            self.scrub_ids = repo.scrub_strings(self.db, self.sess.participant_id)
+            # A participant's ids never change while they can still write (they are cleared
+            # only at a decline, anonymisation or deletion, after which a stale copy scrubs
+            # more, never less), so they are read once per process.  The key holds the
+            # session's random seed: SQLite may reuse the integer id of a deleted row.
+            key = (self.sess.id, self.sess.robot_seed, self.sess.participant_id)
+            found = _SCRUB_CACHE.get(key)
+            if found is None:
+                if len(_SCRUB_CACHE) >= _SCRUB_CACHE_MAX:
+                    _SCRUB_CACHE.clear()
+                found = _SCRUB_CACHE[key] = frozenset(repo.scrub_strings(self.db, self.sess.participant_id))
+            self.scrub_ids = set(found)
         return scrub(value, self.scrub_ids)
 
     def mission_run(self, mission_index: int) -> MissionRun | None:

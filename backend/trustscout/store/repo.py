@@ -134,11 +134,13 @@ def label_identity(db: Db, study_id: int, label: str) -> Identity | None:
                      .order_by(Identity.id.desc()).limit(1))
 
 
+_SCRUB_STRINGS = select(Identity.external_id, Identity.params).where(Identity.participant_id == bindparam("pid"))
+
+
 def scrub_strings(db: Db, participant_id: int) -> set[str]:
     """The recruitment strings of a participant (its id and link parameters), to scrub them."""
     out: set[str] = set()
-    for ext, params in db.execute(select(Identity.external_id, Identity.params)
-                                  .where(Identity.participant_id == participant_id)):
+    for ext, params in db.execute(_SCRUB_STRINGS, {"pid": participant_id}):
         if ext:
             out.add(str(ext))
         out.update(str(v) for v in (params or {}).values() if v not in (None, ""))
