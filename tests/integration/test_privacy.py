@@ -11,6 +11,7 @@ import zipfile
 from typing import Any
 
 import httpx
+import pytest
 from sqlalchemy import func, inspect, select, text
 
 from tests.conftest import TEST_SECRET
@@ -309,3 +310,21 @@ def test_a_declined_id_comes_back_to_its_refusal_not_as_a_new_participant(client
     finally:
         db.dispose()
     assert sessions >= 1
+
+
+def test_people_sharing_a_label_are_erased_one_by_one_by_their_code(client: httpx.Client, db_url: str) -> None:
+    from trustscout.services.errors import Invalid
+
+    tokens = [_arrive(client, {"label": "shared-erase"}).json()["token"] for _ in range(2)]
+    db = Database(db_url)
+    try:
+        with pytest.raises(Invalid, match="2 participants"):  # an ambiguous label erases no one
+            privacy.delete_participant(db, "demo", "shared-erase", actor="x@example.org", key=KEY)
+        with db.read() as s:
+            codes = list(s.scalars(select(Participant.code).join(Identity, Identity.participant_id == Participant.id)
+                                   .where(Identity.external_id == "shared-erase").order_by(Participant.id)))
+        privacy.delete_participant(db, "demo", codes[0], actor="x@example.org", key=KEY)
+    finally:
+        db.dispose()
+    assert client.get("/api/v1/session", headers={"Authorization": f"Bearer {tokens[0]}"}).status_code == 404
+    assert client.get("/api/v1/session", headers={"Authorization": f"Bearer {tokens[1]}"}).status_code == 200

@@ -191,13 +191,3 @@ def timeline(db: Database, slug: str, code: str) -> dict[str, Any]:
             })
         return {"code": p.code, "anonymised": p.anonymised_at is not None,
                 "has_identity": reads.external_id(s, p.id) is not None, "sessions": out}
-
-
-def external_id_of(db: Database, slug: str, code: str) -> str:
-    with db.read() as s:
-        study = repo.study_by_slug(s, slug)
-        found = reads.participant(s, study.id, code) if study else None
-        ext = reads.external_id(s, found[0].id) if found else None
-    if ext is None:
-        raise NotFound(f"participant {code!r} has no recruitment id on record (anonymised or anonymous)")
-    return ext
