@@ -19,7 +19,7 @@ from tests.support.databases import DEMO, fresh_database, load_config
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
 from trustscout.sim.driver import RunSpec, run_bots
-from trustscout.sim.server import LocalServer
+from trustscout.sim.server import LocalServer, local_preview
 from trustscout.study.config import load_file
 
 BOTS = int(os.environ.get("TRUSTSCOUT_FAULT_BOTS", "20"))
@@ -39,7 +39,7 @@ def test_every_bot_finishes_after_a_sigkill_and_no_encounter_is_lost_or_doubled(
         srv = LocalServer(url, log=tmp_path / "server.log")
         srv.start()
         try:
-            spec = RunSpec(srv.url, "demo", BOTS, BOTS, seed=11, retry_for=90.0)
+            spec = RunSpec(srv.url, "demo", BOTS, BOTS, seed=11, retry_for=90.0, preview=local_preview("demo"))
             records: list[SessionRecord] = []
             runner = threading.Thread(target=lambda: records.extend(asyncio.run(run_bots(spec, key=key))))
             runner.start()

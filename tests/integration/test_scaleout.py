@@ -24,7 +24,7 @@ from tests.support.driver import Player
 from trustscout.services.replay import replay_session
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.driver import RunSpec, run_bots
-from trustscout.sim.server import LocalServer
+from trustscout.sim.server import LocalServer, local_preview
 from trustscout.store.database import Database
 from trustscout.study.config import load_file
 
@@ -61,7 +61,8 @@ def servers(url: str, tmp: Path, count: int, workers: int = 1) -> Iterator[list[
 def _bots_across(url: str, ports: list[int]) -> tuple[list, Alternating]:  # type: ignore[type-arg]
     key = AnswerKey.from_config(load_file(DEMO))
     transport = Alternating(ports)
-    spec = RunSpec(f"http://127.0.0.1:{ports[0]}", "demo", BOTS, BOTS, seed=5, retry_for=30.0)
+    spec = RunSpec(f"http://127.0.0.1:{ports[0]}", "demo", BOTS, BOTS, seed=5, retry_for=30.0,
+                   preview=local_preview("demo"))
     return asyncio.run(run_bots(spec, key=key, transport=transport)), transport
 
 
