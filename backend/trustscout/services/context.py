@@ -20,7 +20,6 @@ from trustscout.study.config.schema import StudyConfig
 from trustscout.study.flow import Plan, Position
 from trustscout.study.scrub import MIN_SCRUB_LEN, scrub
 
-
 _SCRUB_CACHE: dict[tuple[int, int, int], frozenset[str]] = {}
 _SCRUB_CACHE_MAX = 20_000
 
