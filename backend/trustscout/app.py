@@ -22,7 +22,7 @@ from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, Opera
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
 from trustscout.domain.explanation.render import TemplateProblem
-from trustscout.services.errors import Conflict, Forbidden, Invalid, NotFound
+from trustscout.services.errors import Conflict, Forbidden, Invalid, NotFound, Refused
 from trustscout.settings import Settings, get_settings
 from trustscout.store.database import Database
 
@@ -74,6 +74,10 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
     @app.exception_handler(Forbidden)
     async def _forbidden(request: Request, exc: Forbidden) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=403)
+
+    @app.exception_handler(Refused)
+    async def _refused(request: Request, exc: Refused) -> JSONResponse:
+        return JSONResponse({**exc.extra, "detail": exc.detail, "reason": exc.reason}, status_code=403)
 
     @app.exception_handler(Conflict)
     async def _conflict(request: Request, exc: Conflict) -> JSONResponse:
