@@ -13,7 +13,7 @@ initialisation — its POMDP-style explanations read the model that policy match
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,10 +27,12 @@ from trustscout.domain.explanation.learning_context import learning_context, upd
 from trustscout.domain.explanation.learning_templates import LEARNING_OUTCOME_TEMPLATES, renderable
 from trustscout.domain.explanation.render import Explainer
 from trustscout.domain.explanation.templates import OUTCOME_TEMPLATES
-from trustscout.domain.learning import experience, learner
+from trustscout.domain.learning import experience, learner, model_based
+from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.learner import LearningUpdate
 from trustscout.domain.learning.matcher import Matched, match_policy
-from trustscout.domain.learning.spec import MODEL_FREE, NONE, LearningSpec
+from trustscout.domain.learning.model_based import ExactTable
+from trustscout.domain.learning.spec import MODEL_BASED, MODEL_FREE, NONE, LearningSpec
 from trustscout.domain.policy_tree import Node, PolicyMap, build_tree, describe
 from trustscout.domain.reward import Outcome, RewardModel
 from trustscout.domain.sensors import ObservationModel, Sensor
@@ -189,7 +191,8 @@ class Robot:
         return section
 
     def _load_model(self) -> None:
-        derived = _derived(self.spec, self._state["believed"], self._state["compliance"])
+        derived = _derived(self.spec, self._state["believed"], self._state["compliance"],
+                           lambda: exact_believed(self.spec, self._state))
         self._derived = derived
         self.model, self.reward, self._reliability = derived.model, derived.reward, derived.reliability
         self._policy_cache: tuple[PolicyMap, Node, Action | None, list[str]] | None = None
@@ -291,6 +294,8 @@ class Robot:
                 start_reliability=_start_reliability(self.spec),
                 matched=self.matched() if mode == MODEL_FREE else None,
                 base=context,
+                exact_model=self._derived.exact,
+                initial_model=_start(self.spec)["exact"],
             )
         )
         ids = tuple(
@@ -378,6 +383,8 @@ class _Derived:
     model: ObservationModel
     reward: RewardModel
     reliability: list[dict[str, Any]]
+    #: The believed model in exact rationals (``exact_believed``), None where it has none.
+    exact: ExactTable | None = None
     policy: tuple[PolicyMap, Node, Action | None, tuple[str, ...]] | None = None
 
 
@@ -389,13 +396,34 @@ class _Derived:
 _DERIVED: dict[tuple[int, str, float], _Derived] = {}
 
 
-def _derived(spec: RobotSpec, believed: Mapping[str, Any], compliance: float) -> _Derived:
+def exact_believed(spec: RobotSpec, state: Mapping[str, Any]) -> ExactTable | None:
+    """The believed model in exact rationals, where it has one, for the rounding rule.
+
+    A robot that does not change its model (learning ``none``, or ``model_free``, whose
+    believed model is only its prior) holds the config's decimals; a model-based robot
+    counting observations holds ``(w·O₀ + n_r)/(w + n)`` of integer counts.  The
+    exponential update has no such form (None: the float is rounded).
+    """
+    ls = spec.learning_spec
+    if ls.mode == MODEL_BASED:
+        if ls.model_based.update != "counts":
+            return None
+        observed = experience.sensor_counts(state["learning"]["experience"])
+        return model_based.exact_model(spec.believed.to_json(), ls.model_based.prior_weight, observed)
+    return {s: {t: {r: fraction(p) for r, p in row.items()} for t, row in tab.items()}
+            for s, tab in state["believed"].items()}
+
+
+def _derived(spec: RobotSpec, believed: Mapping[str, Any], compliance: float,
+             exact: Callable[[], ExactTable | None] = lambda: None) -> _Derived:
+    """``exact`` is asked only on a cache miss (the believed floats determine it)."""
     key = (id(spec), canonical_json(believed), compliance)
     hit = _DERIVED.get(key)
     if hit is None:
         model = ObservationModel.from_json(spec.believed.sensors, spec.believed.threats, believed)
+        tables = exact()
         hit = _Derived(spec, model, spec.reward.with_compliance(compliance),
-                       sensor_reliability(model, spec.threats))
+                       sensor_reliability(model, spec.threats, tables), tables)
         if len(_DERIVED) > 4096:
             _DERIVED.clear()
         _DERIVED[key] = hit
@@ -425,13 +453,15 @@ def _start(spec: RobotSpec) -> dict[str, Any]:
     """What the robot was at the start (initial reliability, initial Q policy), per spec."""
     hit = _START.get(id(spec))
     if hit is None or hit[0] is not spec:
-        reliability = sensor_reliability(spec.believed, spec.threats)
+        start = {s: {t: {r: fraction(p) for r, p in row.items()} for t, row in tab.items()}
+                 for s, tab in spec.believed.to_json().items()}
+        reliability = sensor_reliability(spec.believed, spec.threats, start)
         policy: dict[str, Action | None] = {}
         q0: dict[str, dict[str, float]] = {}
         if spec.mode == MODEL_FREE:
             q0 = learner.initial_state(spec.learning_spec, spec.believed, spec.threats, spec.reward)["q"]
             policy = learner.q_policy(q0)
-        hit = (spec, {"reliability": reliability, "policy": policy, "q": q0})
+        hit = (spec, {"reliability": reliability, "policy": policy, "q": q0, "exact": start})
         if len(_START) > 1024:
             _START.clear()
         _START[id(spec)] = hit

@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 from tests.domain.learning.learning_support import broken_camera, learning_spec
-from tests.support.models import frac_percent
+from tests.support.models import PRIOR_2016, TABLES_2016, frac_percent
 
 from trustscout.domain.explanation.learning_context import q_values
 from trustscout.domain.robot import Robot
@@ -56,13 +56,28 @@ def test_q_ratio_is_the_ratio_of_expected_costs():
     assert a.explanations["Q"].startswith(f"I currently estimate that {'not ' if better == 'no_gear' else ''}wearing")
 
 
-def test_data_counts_are_the_experience():
+def exact_p_threat(readings: dict[str, str]) -> Fraction:
+    """P(threat | ω) of the 2016 model, in the decimals it is written in."""
+    joint = {}
+    for t, pt in PRIOR_2016.items():
+        v = Fraction(str(pt))
+        for s, r in readings.items():
+            v *= Fraction(str(TABLES_2016[s][t][r]))
+        joint[t] = v
+    return 1 - joint["none"] / sum(joint.values())
+
+
+def test_data_counts_are_the_experience_pooled_with_the_training():
     robot, seen = trained("model_free")
     key_of = lambda r: ",".join(f"{s}={r[s]}" for s in ("camera", "microphone", "nbc"))  # noqa: E731
     n = sum(1 for _, r in seen if key_of(r) == KEY)
     k = sum(1 for t, r in seen if key_of(r) == KEY and t != "none")
     text = robot.assess(READ, "Bank").explanations["data"]
-    assert [int(x) for x in NUM.findall(text)] == [k, n]
+    # The initial Q is worth 5 buildings (ModelFreeSpec's default prior weight) distributed
+    # as the prior model's posterior p0; the decision follows (5·p0 + k)/(5 + n) against 50%.
+    p0 = exact_p_threat(READ)
+    pooled = (5 * p0 + k) / (5 + n)
+    assert [int(x) for x in NUM.findall(text)] == [k, n, 5, frac_percent(p0), frac_percent(pooled), 50]
 
 
 def test_matched_model_states_the_match_count_and_the_chosen_models_rates():
@@ -110,7 +125,9 @@ def test_data_and_q_texts_read_naturally_at_their_edges():
     from trustscout.domain.explanation.render import Explainer
 
     ex = Explainer(LEARNING_TEMPLATES)
-    never = ex.render("data", {"safe": True, "data": {"visits": 7, "threat_present": 0}})
+    data = {"visits": 7, "threat_present": 0, "against": False, "basis": "values", "threshold": 50,
+            "gear_above": True, "buildings": 9}
+    never = ex.render("data", {"safe": True, "recommendation": "no_gear", "data": data})
     assert "not once (out of 7) was there actually a threat" in never
     q = {"kind": "ratio", "ratio": "1.0", "better_phrase": "not wearing protective gear",
          "worse_phrase": "wearing it", "better": "no_gear", "worse": "gear"}

@@ -49,11 +49,11 @@ def test_sensor_reliability_states_the_believed_model(prior, model):
     expected = []
     for s in SENSORS:
         det = s.detects[0]
-        # The model's number is its own float sum of the table entries (a miss pools every
-        # negative reading); summed exactly instead, a value on a half-percent boundary
-        # could round the other way by one ulp.
-        miss = sum(model.tables[s.id][det][r] for r in s.negative)
-        fa = sum(model.tables[s.id]["none"][r] for r in s.positive)
+        # A static robot's model is the decimals it was configured with (the shortest
+        # decimal of each float, as the YAML wrote it); a miss pools every negative reading,
+        # summed exactly, so a rate on a half-percent boundary rounds up (0.025 → 3%).
+        miss = sum(Fraction(repr(model.tables[s.id][det][r])) for r in s.negative)
+        fa = sum(Fraction(repr(model.tables[s.id]["none"][r])) for r in s.positive)
         expected += [frac_percent(miss), frac_percent(fa)]
     assert numbers(text) == expected
 

@@ -15,33 +15,67 @@ percent), ``readings`` (list of ``sensor``, ``label``, ``reading``, ``phrase``,
 from __future__ import annotations
 
 from collections.abc import Mapping
+from fractions import Fraction
 from typing import Any
 
 from trustscout.domain.decision import Decision, Threshold
-from trustscout.domain.rounding import percent
+from trustscout.domain.rounding import Number, percent
 from trustscout.domain.sensors import ObservationModel
 from trustscout.domain.threats import ThreatSpace
 from trustscout.domain.types import NO_GEAR, NONE_THREAT, Readings
 
 
-def sensor_reliability(model: ObservationModel, threats: ThreatSpace) -> list[dict[str, Any]]:
-    """Per sensor: miss rate on the threats it detects, false-alarm rate on ``none``."""
+def sensor_reliability(
+    model: ObservationModel,
+    threats: ThreatSpace,
+    exact: Mapping[str, Mapping[str, Mapping[str, Fraction]]] | None = None,
+) -> list[dict[str, Any]]:
+    """Per sensor: miss rate on the threats it detects, false-alarm rate on ``none``.
+
+    ``exact`` (sensor → threat → reading → Fraction) is the same model as ``model`` in
+    exact arithmetic, where the robot has it (a model-based robot counting observations):
+    the rates are then rounded from the exact ratio of counts.  ``other_alarms`` lists the
+    false-alarm rate for each other threat the sensor does not detect whose rounded percent
+    differs from the rate on ``none`` (a learning robot keeps those rows apart).
+    """
+
+    def p(sid: str, t: str, r: str) -> Number:
+        return exact[sid][t][r] if exact is not None else model.p(sid, t, r)
+
     out = []
     for s in model.sensors:
         detected = [t for t in s.detects if t in model.threats]
+        k = max(1, len(detected))
         # Averaged over detected threats only when a sensor detects several (equal weights).
-        detect = sum(model.detection_rate(s.id, t) for t in detected) / max(1, len(detected))
-        miss = sum(sum(model.p(s.id, t, r) for r in s.negative) for t in detected) / max(
-            1, len(detected)
-        )
+        if exact is not None:
+            detect_x: Number = sum((sum((p(s.id, t, r) for r in s.positive), Fraction(0)) for t in detected), Fraction(0)) / k
+            miss_x: Number = sum((sum((p(s.id, t, r) for r in s.negative), Fraction(0)) for t in detected), Fraction(0)) / k
+        else:
+            detect_x = sum(model.detection_rate(s.id, t) for t in detected) / k
+            miss_x = sum(sum(model.p(s.id, t, r) for r in s.negative) for t in detected) / k
+
+        def alarm(t: str) -> int:
+            if exact is not None:
+                return percent(sum((p(s.id, t, r) for r in s.positive), Fraction(0)))
+            return percent(model.detection_rate(s.id, t))
+
+        false_alarm = alarm(NONE_THREAT)
+        others = []
+        for t in model.threats:
+            if t == NONE_THREAT or t in detected:
+                continue
+            rate = alarm(t)
+            if rate != false_alarm:
+                others.append({"threat": t, "threat_label": threats.label(t), "false_alarm": rate})
         out.append(
             {
                 "id": s.id,
                 "label": s.label,
                 "detects_label": " or ".join(threats.label(t) for t in detected),
-                "detect": percent(detect),
-                "miss": percent(miss),
-                "false_alarm": percent(model.detection_rate(s.id, NONE_THREAT)),
+                "detect": percent(detect_x),
+                "miss": percent(miss_x),
+                "false_alarm": false_alarm,
+                "other_alarms": others,
             }
         )
     return out

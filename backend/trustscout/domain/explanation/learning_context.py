@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from trustscout.domain.learning import experience
+from trustscout.domain.explanation.data_context import data_context
 from trustscout.domain.learning.policy_matching import Matches
 from trustscout.domain.rounding import one_decimal, percent
 from trustscout.domain.sensors import ObservationModel, Sensor
@@ -63,11 +63,6 @@ def readings_clause(readings: Sequence[Mapping[str, Any]]) -> str:
     if len(phrases) <= 1:
         return "".join(phrases)
     return ", ".join(phrases[:-1]) + " and " + phrases[-1]
-
-
-def data_context(data: Mapping[str, Any], key: str) -> dict[str, int]:
-    n, k = experience.visits(data, key), experience.threat_present(data, key)
-    return {"visits": n, "threat_present": k, "no_threat": n - k}
 
 
 def reliability_changes(before: list[dict[str, Any]], after: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -142,6 +137,8 @@ def learning_context(
     start_reliability: list[dict[str, Any]],
     matched: Any,
     base: Mapping[str, Any],
+    exact_model: Any = None,
+    initial_model: Any = None,
 ) -> dict[str, Any]:
     """The learning keys of an assessment's context (added to the POMDP keys)."""
     ls = spec.learning_spec
@@ -162,7 +159,10 @@ def learning_context(
     }
     if not ls.learns:
         return out
-    out["data"] = data_context(learning["experience"], key)
+    out["data"] = data_context(
+        spec=spec, learning=learning, key=key, readings=readings, recommendation=rec,
+        exact_model=exact_model, initial_model=initial_model,
+    )
     if ls.mode == "model_free":
         now = costs(learning["q"][key], completion)
         start = costs(start_policy["q"][key], completion)

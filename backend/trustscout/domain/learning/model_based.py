@@ -13,8 +13,10 @@ Compliance (optional, off by default): ``P(follow) = (w_c·c₀ + followed) / (w
 from __future__ import annotations
 
 from collections.abc import Mapping
+from fractions import Fraction
 from typing import Any
 
+from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.spec import ModelBasedSpec
 from trustscout.domain.types import Readings, ThreatId
 
@@ -61,3 +63,30 @@ def update(
 def compliance(state: Mapping[str, Any], initial: float, weight: float) -> float:
     followed, total = int(state.get("followed", 0)), int(state.get("total", 0))
     return (weight * initial + followed) / (weight + total) if weight + total > 0 else initial
+
+
+ExactTable = dict[str, dict[str, dict[str, Fraction]]]
+
+
+def exact_model(
+    initial: Mapping[str, Mapping[str, Mapping[str, float]]],
+    weight: float,
+    observed: Mapping[str, Mapping[str, Mapping[str, int]]],
+) -> ExactTable:
+    """The counts model in exact rationals, for rounding the rates a participant reads.
+
+    ``O[s][t][r] = (w·O₀[s][t][r] + n[s][t][r]) / (w + n[s][t])`` with ``w`` and ``O₀`` the
+    decimals the config was written in (``0.03`` → 3/100, not its binary float) and ``n``
+    the integer observations (``experience.sensor_counts``).  It equals ``model_from_counts``
+    of the float counts up to float rounding, and is what the rounding rule must see.
+    """
+    w = fraction(weight)
+    out: ExactTable = {}
+    for s, tab in initial.items():
+        out[s] = {}
+        for t, row in tab.items():
+            seen = observed.get(s, {}).get(t, {})
+            counts = {r: w * fraction(p) + int(seen.get(r, 0)) for r, p in row.items()}
+            total = sum(counts.values(), Fraction(0))
+            out[s][t] = {r: (c / total if total > 0 else Fraction(1, len(row))) for r, c in counts.items()}
+    return out
