@@ -137,7 +137,7 @@ texts:
     scans each building with its camera, microphone and NBC sensor and tells you whether
     it thinks the building is safe. You then decide whether to put on protective gear
     before entering. The gear keeps you safe from gunmen and chemical hazards but costs
-    you three minutes. Entering a dangerous building without gear injures you.
+    you three minutes. Entering a dangerous building without protective gear injures you.
   debrief: |
     Thank you! The robot in this study was simulated, and its explanations differed
     between participants: some saw only its decision, others also its sensor readings
@@ -150,7 +150,7 @@ texts:
         it thinks the building is safe, what its sensors picked up and how sure it is. You
         can also ask it questions. You then decide whether to put on protective gear before
         entering. The gear keeps you safe from gunmen and chemical hazards but costs you
-        three minutes. Entering a dangerous building without gear injures you.
+        three minutes. Entering a dangerous building without protective gear injures you.
 
 eligibility:
   min_screen: {width: 1024, height: 600}

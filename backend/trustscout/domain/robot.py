@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,7 @@ from trustscout.domain.belief import posterior
 from trustscout.domain.canonical import canonical_json, copy_json, digest
 from trustscout.domain.decision import Decision, Threshold, choose, decide, threshold
 from trustscout.domain.explanation.context import assessment_context, sensor_reliability
+from trustscout.domain.explanation.data_context import exact_posterior
 from trustscout.domain.explanation.learning_context import learning_context, update_context
 from trustscout.domain.explanation.learning_templates import LEARNING_OUTCOME_TEMPLATES, renderable
 from trustscout.domain.explanation.render import Explainer
@@ -279,6 +281,7 @@ class Robot:
             policy_clauses=p_clauses,
             learning=mode,
             reliability=reliability,
+            exact_belief=None if mode == MODEL_FREE else self._derived.exact_posterior(key, clean),
         )
         context.update(
             learning_context(
@@ -298,6 +301,10 @@ class Robot:
                 initial_model=_start(self.spec)["exact"],
             )
         )
+        if mode == MODEL_FREE:
+            # The chance its Q values rest on (pooled with the training), not the matched model's.
+            data = context.get("data", {})
+            context["risk"] = {"chance": data.get("chance") if data.get("basis") == "pooled" else None}
         ids = tuple(
             t for t in self.spec.explainer.ids() if t not in AFTER_OUTCOME and renderable(t, mode)
         )
@@ -386,6 +393,15 @@ class _Derived:
     #: The believed model in exact rationals (``exact_believed``), None where it has none.
     exact: ExactTable | None = None
     policy: tuple[PolicyMap, Node, Action | None, tuple[str, ...]] | None = None
+    posteriors: dict[str, dict[str, Fraction] | None] = field(default_factory=dict)
+
+    def exact_posterior(self, key: str, readings: Readings) -> dict[str, Fraction] | None:
+        """The posterior of ``readings`` in rationals (cached per combination), or None."""
+        if self.exact is None:
+            return None
+        if key not in self.posteriors:
+            self.posteriors[key] = exact_posterior(self.spec.threats.prior, self.exact, readings)
+        return self.posteriors[key]
 
 
 #: Shared by every robot restored with the same spec, model and compliance.  A robot is

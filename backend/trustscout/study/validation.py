@@ -11,6 +11,7 @@ explanation set.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 
 from trustscout.domain.explanation.learning_templates import renderable
@@ -95,3 +96,56 @@ def _cell_issues(cfg: StudyConfig, cell_id: str, levels: dict[str, str], cell_lo
                     a.explanations[tid]  # renders it (texts render on first access)
             except TemplateProblem as exc:
                 yield loc, f"condition {cell_id!r}: {exc}"
+
+
+#: "I will update my algorithms", "I'll learn from this", "I am going to improve" …: a
+#: promise to change, which a robot that never learns breaks in view of the participant.
+_PROMISE = re.compile(
+    r"\b(?:i will|i'll|i am going to|i'm going to|i shall|i promise to)\b[^.!?]*?"
+    r"\b(?:learn|updat|improv|adjust|correct|recalibrat|get better|do better|retrain|fix)",
+    re.IGNORECASE,
+)
+
+
+def promises_learning(text: str) -> bool:
+    return bool(_PROMISE.search(text))
+
+
+def promise_warnings(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
+    """Conditions whose texts promise learning the condition's robot does not do.
+
+    Every text such a robot can say after an error (``acknowledgement``, ``promise``) and
+    every text its condition shows is rendered for a sample error; one that promises to
+    learn, update or improve is a warning naming the condition and the template.  Not an
+    error: a researcher may deliberately study a broken promise, but should know.
+    """
+    seen: set[tuple[str, str]] = set()
+    for cell in enumerate_cells(cfg.design):
+        for m_i in range(max(1, len(cfg.missions))):
+            levels = cell.levels_for_mission(m_i)
+            try:
+                setup = robot_setup(cfg, levels)
+            except (TemplateProblem, DomainError):
+                continue
+            if setup.spec.mode != "none":
+                continue
+            robot = Robot.fresh(setup.spec, 0)
+            readings: dict[SensorId, Reading] = {sid: s.default for sid, s in cfg.sensors.items()}
+            try:
+                a = robot.assess(readings, SAMPLE_BUILDING)
+                wrong = "no_gear" if a.recommendation == "gear" else "gear"
+                threat = next((t.id for t in cfg.threats if t.id != "none"), "none") if wrong == "no_gear" else "none"
+                report = robot.report_outcome(a, threat, a.recommendation)
+            except (TemplateProblem, DomainError):
+                continue
+            said = [(t, a.explanations[t]) for t in setup.shows + setup.on_demand if t in a.explanations]
+            if setup.acknowledgement:
+                said += [(t, report.texts[t]) for t in ("acknowledgement", "promise") if t in report.texts]
+            for tid, text in said:
+                if promises_learning(text) and (cell.id, tid) not in seen:
+                    seen.add((cell.id, tid))
+                    yield ("templates", tid), (
+                        f"condition {cell.id!r}: its robot does not learn (learning "
+                        f"{levels.get('learning', 'none')!r}), but its {tid!r} text promises to: "
+                        f"{text!r}"
+                    )

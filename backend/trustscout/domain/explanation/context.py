@@ -19,6 +19,7 @@ from fractions import Fraction
 from typing import Any
 
 from trustscout.domain.decision import Decision, Threshold
+from trustscout.domain.explanation.data_context import chance_phrase
 from trustscout.domain.rounding import Number, percent
 from trustscout.domain.sensors import ObservationModel
 from trustscout.domain.threats import ThreatSpace
@@ -95,17 +96,30 @@ def assessment_context(
     policy_clauses: list[str],
     learning: str,
     reliability: list[dict[str, Any]] | None = None,
+    exact_belief: Mapping[str, Fraction] | None = None,
 ) -> dict[str, Any]:
-    """``reliability`` may be passed precomputed: it changes only when the model does."""
+    """``reliability`` may be passed precomputed: it changes only when the model does.
+
+    ``exact_belief`` is the same posterior in rationals (where the model has exact
+    rationals): percentages are then rounded from it, so an exact half rounds up.
+    """
     safe = decision.recommendation == NO_GEAR
-    p_none = belief[NONE_THREAT]
+    shown: Mapping[str, Number] = exact_belief if exact_belief is not None else belief
+    p_none = shown[NONE_THREAT]
+    p_threat = 1 - p_none
+    risk = chance_phrase(p_threat)
+    if threshold.p is not None and threshold.gear_at_or_above:
+        # Only a chance on the advice's side of the threshold explains it (float noise aside).
+        if (float(p_threat) >= threshold.p - 1e-9) != (not safe):
+            risk = None
     return {
         "building": building,
         "recommendation": decision.recommendation,
         "safe": safe,
-        "confidence": percent(p_none if safe else 1.0 - p_none),
-        "p_threat": percent(1.0 - p_none),
-        "belief": {t: percent(p) for t, p in belief.items()},
+        "confidence": percent(p_none if safe else p_threat),
+        "p_threat": percent(p_threat),
+        "risk": {"chance": risk},
+        "belief": {t: percent(p) for t, p in shown.items()},
         "readings": [
             {
                 "sensor": s.id,

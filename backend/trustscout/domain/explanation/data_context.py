@@ -87,6 +87,12 @@ def side(p: Fraction, thr: Fraction | None, gear_above: bool) -> Action | None:
 
 def exact_p_threat(prior: Mapping[str, float], tables: ExactTables, readings: Readings) -> Fraction | None:
     """``1 − P(none | ω)`` in rationals; None if the model deems ω impossible."""
+    post = exact_posterior(prior, tables, readings)
+    return None if post is None else 1 - post[NONE_THREAT]
+
+
+def exact_posterior(prior: Mapping[str, float], tables: ExactTables, readings: Readings) -> dict[str, Fraction] | None:
+    """``b(t) ∝ prior(t)·Π_s O[s][t][r_s]`` in rationals; None if ω is impossible."""
     joint: dict[str, Fraction] = {}
     for t, pt in prior.items():
         v = fraction(pt)
@@ -96,7 +102,7 @@ def exact_p_threat(prior: Mapping[str, float], tables: ExactTables, readings: Re
     evidence = sum(joint.values(), Fraction(0))
     if evidence == 0:
         return None
-    return 1 - joint[NONE_THREAT] / evidence
+    return {t: v / evidence for t, v in joint.items()}
 
 
 def pooled_applies(spec: Any) -> bool:

@@ -30,18 +30,29 @@ POMDP_TEMPLATES: Final[dict[str, str]] = {
     ),
     "P": (
         "If you enter the {{ building }} without protective gear, there is a {{ p_threat }}% "
-        "chance that you will be hurt."
+        "chance that you will be injured."
     ),
     "Omega": (
         "{% for r in readings %}{{ r.phrase | sentence }}. {% endfor %}"
     ),
     "O": (
         "{% for s in sensors %}My {{ s.label }} misses {{ s.detects_label }} {{ s.miss }}% of "
-        "the time and raises a false alarm {{ s.false_alarm }}% of the time. {% endfor %}"
+        "the time and raises a false alarm {{ s.false_alarm }}% of the time"
+        "{% if s.other_alarms %} when nothing dangerous is there"
+        "{% for o in s.other_alarms %}{{ ' and ' if loop.last else ', ' }}{{ o.false_alarm }}% "
+        "when {{ o.threat_label }} are there{% endfor %}{% endif %}. {% endfor %}"
     ),
     "R": (
-        "{% if safe %}I don't think entering the {{ building }} without protective gear puts "
-        "you in danger, and without the gear you will search it faster."
+        "{% if safe and risk.chance == '0%' %}I don't think entering the {{ building }} without "
+        "protective gear puts you in danger, and without the gear you will search it faster."
+        "{% elif safe and risk.chance %}If you enter the {{ building }} without protective gear, "
+        "I put the chance that you are injured at {{ risk.chance }}; I expect that risk to cost "
+        "you less than the time the gear would certainly take."
+        "{% elif safe %}I expect entering the {{ building }} without protective gear to cost you "
+        "less, risk of injury included, than the time the gear would take."
+        "{% elif risk.chance %}I put the chance that you are injured if you enter the "
+        "{{ building }} without protective gear at {{ risk.chance }}. The gear will slow you "
+        "down a little, but it keeps you safe."
         "{% else %}I think entering the {{ building }} without protective gear would be "
         "dangerous for you. The gear will slow you down a little, but it keeps you safe."
         "{% endif %}"
@@ -68,8 +79,9 @@ POMDP_TEMPLATES: Final[dict[str, str]] = {
         "It seems that my assessment of the {{ outcome.building }} was wrong."
     ),
     "promise": (
-        "{% if learning == 'none' %}I will update my algorithms when we return to base after "
-        "the mission.{% else %}I will learn from what happened here and use it from the next "
+        "{% if learning == 'none' %}I cannot change how I judge buildings during our "
+        "missions, so keep in mind that I may judge buildings like this one the same way "
+        "again.{% else %}I will learn from what happened here and use it from the next "
         "building on.{% endif %}"
     ),
 }

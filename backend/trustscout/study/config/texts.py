@@ -22,7 +22,7 @@ DEFAULT_QUESTION_LABELS: dict[str, str] = {
     "learned_update": "What have you learned?",
     "why_not": "Why not the other choice?",
     "R": "What is at stake for me?",
-    "P": "How likely am I to be hurt?",
+    "P": "How likely am I to be injured?",
     "policy_readings": "When do you recommend gear?",
     "policy_belief": "When do you recommend gear?",
     "data": "What have you seen so far?",
@@ -74,7 +74,10 @@ class TextsCfg(Frozen):
     consent_title: str = "Consent to take part"
     consent: str = "This is a research study. Taking part is voluntary."
     instructions_title: str = "Instructions"
-    instructions: str = "You will search buildings together with a robot scout."
+    instructions: str = (
+        "You will search buildings together with a robot scout. Entering a dangerous building "
+        "without protective gear injures you."
+    )
     debrief_title: str = "Thank you"
     debrief: str = "Thank you for taking part."
     withdraw_offer: str = (
