@@ -4,9 +4,10 @@
 # out believing it works, detecting gunmen 95% of the time) accompanies the participant
 # through every mission (`carry_over: across_missions`), so a participant can watch it
 # improve.  Between subjects: how it learns (`none`, `model_based`, `model_free`), what it
-# explains (POMDP-based, Q-based, policy-based, data-based, or nothing), and whether it
-# acknowledges its errors.  The cells are listed explicitly: not every combination makes
-# sense (a robot that does not learn has no learning to explain).
+# explains (nothing, POMDP-based, Q, Q(b), Q(ω), π(b), π(ω) or data-based), and whether it
+# acknowledges its errors — crossed (see `design` below for the one structural gap).
+# A robot that does not learn says so when it acknowledges an error; it does not promise
+# to update or improve (config validation warns if a text does).
 #
 # Missions are generated from a neutral town (place names without religious or ethnic
 # markers) with the study version's world seed, so every participant of a condition meets
@@ -18,7 +19,8 @@
 # `trustscout robot learn --config … --condition … --buildings 500 --seed 1`): the
 # non-learning robot errs on every armed building whose camera is silent but whose
 # microphone hears a suspicious conversation (P(threat) = 37% < 50%), i.e. on most armed
-# buildings of every mission (8 of its 18 errors in the preview).  The model-based robot
+# buildings of every mission (11 of its 18 errors in the preview; the other 7 are 6 NBC
+# sensor false alarms and 1 armed building with a quiet microphone).  The model-based robot
 # makes that error for the last time at building 12 of mission 1 (its third armed building:
 # a microphone false alarm at building 8 sets it back once), the model-free robot at
 # building 5 of mission 2 (its fourth armed building with those readings).  The errors left
@@ -148,52 +150,115 @@ learning:
         - {sensor: nbc, rate: detect, values: [0, 0.2, 0.4, 0.6, 0.8, 1]}
         - {sensor: nbc, rate: false_alarm, values: [0, 0.2, 0.4, 0.6, 0.8, 1]}
 
+# Explanation levels: one per explanation type of the paper (seed §3.2 and §5.2), each a
+# single text so that a level's effect is that type's effect.  The paper offers Q, Q(b) and
+# Q(ω) as alternative forms of the Q explanation and π(b) and π(ω) of the policy
+# explanation; they are separate levels, not combined.
 explanation_sets:
   none:
     shows: []
     description: The decision only.
   pomdp:
     shows: [S, O]
-    description: Confidence and sensor reliability from the robot's (current) model.
+    description: Confidence and sensor reliability from the robot's (current) model (§3.2, §5.1).
   pomdp_matched:
     shows: [S, O]
     on_demand: [matched_model]
     description: >-
-      The same texts for a model-free robot, read from the model that policy matching finds;
-      on demand, how many models fit and where they agree.
-  q_based:
+      The same two texts for a model-free robot, read from the model that policy matching
+      finds (§5.1); on demand only, how many models fit and where they agree.  Analyse it as
+      the `pomdp` level: what a participant reads unprompted is the same pair of texts.
+  q:
+    shows: [Q]
+    description: "Q: how much better the recommended action is (§5.2)."
+  q_belief:
+    shows: [Q_belief]
+    description: "Q(b): the same, with the belief the values are conditioned on."
+  q_readings:
     shows: [Q_readings]
-    description: How much better the recommended action is, given the sensor readings.
-  policy_based:
+    description: "Q(ω): the same, with the sensor readings the values are conditioned on."
+  policy_belief:
+    shows: [policy_belief]
+    description: "π(b): the robot's rule as a threshold on its belief."
+  policy_readings:
     shows: [policy_readings]
-    description: The robot's overall rule over sensor readings.
+    description: "π(ω): the robot's rule over sensor readings."
   data_based:
     shows: [data]
     on_demand: [learned_update]
-    description: How often there was a threat when the sensors read like this.
+    description: How often there was a threat when the sensors read like this, and what the advice rests on.
 
+# Design: learning (3) × explanation (8) × acknowledgement (2), fully crossed, except the two
+# cells that cannot exist — a robot that does not learn has no learning data to explain
+# (`static` × `data_based`, with and without acknowledgement).  46 cells.
+# * Acknowledgement is crossed with every learning × explanation cell, so its effect and
+#   its interaction with learning (does an apology help more when the robot visibly
+#   improves?) are estimable without confounds.
+# * The explanation × learning interaction is estimable on the 3 × 7 sub-design without
+#   `data_based`, and on the 2 × 8 sub-design of the learning robots.
+# * The model-free robot's `pomdp` level is spelled `pomdp_matched` (see above).
+# A study with fewer participants should drop whole levels from these lists (e.g. keep
+# one of Q / Q(b) / Q(ω)) rather than single cells, to keep the design crossed.
 design:
   between:
     learning: [none, model_based, model_free]
-    explanation: [none, pomdp, pomdp_matched, q_based, policy_based, data_based]
+    explanation: [none, pomdp, pomdp_matched, q, q_belief, q_readings, policy_belief, policy_readings, data_based]
     acknowledgement: ["yes", "no"]
   cells:
     - {id: static_none, levels: {learning: none, explanation: none, acknowledgement: "no"}}
+    - {id: static_none_ack, levels: {learning: none, explanation: none, acknowledgement: "yes"}}
     - {id: static_pomdp, levels: {learning: none, explanation: pomdp, acknowledgement: "no"}}
     - {id: static_pomdp_ack, levels: {learning: none, explanation: pomdp, acknowledgement: "yes"}}
+    - {id: static_q, levels: {learning: none, explanation: q, acknowledgement: "no"}}
+    - {id: static_q_ack, levels: {learning: none, explanation: q, acknowledgement: "yes"}}
+    - {id: static_qb, levels: {learning: none, explanation: q_belief, acknowledgement: "no"}}
+    - {id: static_qb_ack, levels: {learning: none, explanation: q_belief, acknowledgement: "yes"}}
+    - {id: static_qr, levels: {learning: none, explanation: q_readings, acknowledgement: "no"}}
+    - {id: static_qr_ack, levels: {learning: none, explanation: q_readings, acknowledgement: "yes"}}
+    - {id: static_pb, levels: {learning: none, explanation: policy_belief, acknowledgement: "no"}}
+    - {id: static_pb_ack, levels: {learning: none, explanation: policy_belief, acknowledgement: "yes"}}
+    - {id: static_pr, levels: {learning: none, explanation: policy_readings, acknowledgement: "no"}}
+    - {id: static_pr_ack, levels: {learning: none, explanation: policy_readings, acknowledgement: "yes"}}
     - {id: mb_none, levels: {learning: model_based, explanation: none, acknowledgement: "no"}}
     - {id: mb_none_ack, levels: {learning: model_based, explanation: none, acknowledgement: "yes"}}
     - {id: mb_pomdp, levels: {learning: model_based, explanation: pomdp, acknowledgement: "no"}}
     - {id: mb_pomdp_ack, levels: {learning: model_based, explanation: pomdp, acknowledgement: "yes"}}
+    - {id: mb_q, levels: {learning: model_based, explanation: q, acknowledgement: "no"}}
+    - {id: mb_q_ack, levels: {learning: model_based, explanation: q, acknowledgement: "yes"}}
+    - {id: mb_qb, levels: {learning: model_based, explanation: q_belief, acknowledgement: "no"}}
+    - {id: mb_qb_ack, levels: {learning: model_based, explanation: q_belief, acknowledgement: "yes"}}
+    - {id: mb_qr, levels: {learning: model_based, explanation: q_readings, acknowledgement: "no"}}
+    - {id: mb_qr_ack, levels: {learning: model_based, explanation: q_readings, acknowledgement: "yes"}}
+    - {id: mb_pb, levels: {learning: model_based, explanation: policy_belief, acknowledgement: "no"}}
+    - {id: mb_pb_ack, levels: {learning: model_based, explanation: policy_belief, acknowledgement: "yes"}}
+    - {id: mb_pr, levels: {learning: model_based, explanation: policy_readings, acknowledgement: "no"}}
+    - {id: mb_pr_ack, levels: {learning: model_based, explanation: policy_readings, acknowledgement: "yes"}}
+    - {id: mb_data, levels: {learning: model_based, explanation: data_based, acknowledgement: "no"}}
     - {id: mb_data_ack, levels: {learning: model_based, explanation: data_based, acknowledgement: "yes"}}
     - {id: mf_none, levels: {learning: model_free, explanation: none, acknowledgement: "no"}}
+    - {id: mf_none_ack, levels: {learning: model_free, explanation: none, acknowledgement: "yes"}}
     - {id: mf_pomdp, levels: {learning: model_free, explanation: pomdp_matched, acknowledgement: "no"}}
-    - {id: mf_q, levels: {learning: model_free, explanation: q_based, acknowledgement: "no"}}
-    - {id: mf_q_ack, levels: {learning: model_free, explanation: q_based, acknowledgement: "yes"}}
-    - {id: mf_policy, levels: {learning: model_free, explanation: policy_based, acknowledgement: "no"}}
-    - {id: mf_policy_ack, levels: {learning: model_free, explanation: policy_based, acknowledgement: "yes"}}
+    - {id: mf_pomdp_ack, levels: {learning: model_free, explanation: pomdp_matched, acknowledgement: "yes"}}
+    - {id: mf_q, levels: {learning: model_free, explanation: q, acknowledgement: "no"}}
+    - {id: mf_q_ack, levels: {learning: model_free, explanation: q, acknowledgement: "yes"}}
+    - {id: mf_qb, levels: {learning: model_free, explanation: q_belief, acknowledgement: "no"}}
+    - {id: mf_qb_ack, levels: {learning: model_free, explanation: q_belief, acknowledgement: "yes"}}
+    - {id: mf_qr, levels: {learning: model_free, explanation: q_readings, acknowledgement: "no"}}
+    - {id: mf_qr_ack, levels: {learning: model_free, explanation: q_readings, acknowledgement: "yes"}}
+    - {id: mf_pb, levels: {learning: model_free, explanation: policy_belief, acknowledgement: "no"}}
+    - {id: mf_pb_ack, levels: {learning: model_free, explanation: policy_belief, acknowledgement: "yes"}}
+    - {id: mf_pr, levels: {learning: model_free, explanation: policy_readings, acknowledgement: "no"}}
+    - {id: mf_pr_ack, levels: {learning: model_free, explanation: policy_readings, acknowledgement: "yes"}}
     - {id: mf_data, levels: {learning: model_free, explanation: data_based, acknowledgement: "no"}}
     - {id: mf_data_ack, levels: {learning: model_free, explanation: data_based, acknowledgement: "yes"}}
+
+texts:
+  instructions: |
+    You will search the buildings of a town together with a robot scout, the same robot in
+    every mission. The robot scans each building first and tells you whether it thinks the
+    building is safe. You then decide whether to put on protective gear before entering.
+    The gear costs you time; entering a dangerous building without protective gear injures
+    you.
 
 town:
   name: Ashford

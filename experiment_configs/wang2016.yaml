@@ -99,6 +99,17 @@ explanation_sets:
   sensors_confidence: {shows: [Omega, S]}
   sensors_benevolence: {shows: [Omega, R]}
 
+# The 2016 robot never learned.  Where it acknowledges an error it says so honestly (the
+# shipped `promise` text for a robot with learning `none`); the 2018 follow-up's original
+# "I will update my algorithms when we return to base" can be restored under `templates:
+# promise:`, and `trustscout study validate` will then warn that the robot breaks it.
+texts:
+  instructions: |
+    You will search the buildings of a town together with a robot scout. The robot scans
+    each building first and tells you whether it thinks the building is safe. You then
+    decide whether to put on protective gear before entering. The gear costs you time;
+    entering a dangerous building without protective gear injures you.
+
 design:
   between:
     ability: [good, broken_camera, bad_model]

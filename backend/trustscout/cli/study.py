@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import sys
 from typing import Any
 
 from trustscout.cli.common import CommandError, emit_json
@@ -44,8 +45,17 @@ def register(sub: Any) -> None:
             raise
 
 
+def _warn(cfg: StudyConfig, path: str) -> None:
+    """Print what is valid but likely a mistake (a broken promise …) to stderr."""
+    from trustscout.study.validation import promise_warnings
+
+    for loc, message in promise_warnings(cfg):
+        print(f"warning: {path}: {'.'.join(str(p) for p in loc)}: {message}", file=sys.stderr)
+
+
 def validate(args: argparse.Namespace) -> int:
     cfg = load_file(args.file)
+    _warn(cfg, args.file)
     print(
         f"ok: {args.file}: study {cfg.slug!r}, {len(cells(cfg))} conditions, "
         f"{len(cfg.missions)} missions" + (" + practice" if cfg.practice else "")
@@ -71,6 +81,7 @@ def conditions(args: argparse.Namespace) -> int:
 
 def preview(args: argparse.Namespace) -> int:
     cfg = load_file(args.file)
+    _warn(cfg, args.file)
     try:
         chosen = [find_cell(cfg, args.condition)] if args.condition else cells(cfg)
     except UnknownCondition as exc:

@@ -304,7 +304,10 @@ class Robot:
         if mode == MODEL_FREE:
             # The chance its Q values rest on (pooled with the training), not the matched model's.
             data = context.get("data", {})
-            context["risk"] = {"chance": data.get("chance") if data.get("basis") == "pooled" else None}
+            pooled = data.get("basis") == "pooled"
+            context["risk"] = {"chance": data.get("chance") if pooled else None}
+            if pooled:  # Q(ω, ·) = α·b̃: the belief its values are conditioned on
+                context["q"]["belief_none"] = data["p_none"]
         ids = tuple(
             t for t in self.spec.explainer.ids() if t not in AFTER_OUTCOME and renderable(t, mode)
         )

@@ -166,4 +166,5 @@ def data_context(
             out.update(basis="values", prior_chance=None, prior_chance_a=None, training=None)  # float noise at the edge
         else:
             out["chance"] = chance_phrase(chance)
+            out["p_none"] = percent(1 - chance)
     return out

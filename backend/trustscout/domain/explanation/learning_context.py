@@ -23,7 +23,7 @@ from trustscout.domain.explanation.data_context import data_context
 from trustscout.domain.learning.policy_matching import Matches
 from trustscout.domain.rounding import one_decimal, percent
 from trustscout.domain.sensors import ObservationModel, Sensor
-from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, Action, Readings, other
+from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, NONE_THREAT, Action, Readings, other
 
 PHRASES = {GEAR: "wearing protective gear", NO_GEAR: "not wearing protective gear"}
 
@@ -146,7 +146,7 @@ def learning_context(
     rec = decision.recommendation
     seen = learning.get("compliance_seen", {})
     out: dict[str, Any] = {
-        "q": q_values(decision.values, completion),
+        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT]},
         "readings_clause": readings_clause(base["readings"]),
         "why_not": {"other": other(rec)},
         "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),

@@ -29,7 +29,7 @@ _REC = "{{ 'protective gear' if recommendation == 'gear' else 'going in without 
 LEARNING_TEMPLATES: Final[dict[str, str]] = {
     "Q": "I currently estimate that " + _Q_CLAUSE + ".",
     "Q_belief": (
-        "I currently estimate that " + _Q_CLAUSE + " when there is a {{ belief.none }}% chance "
+        "I currently estimate that " + _Q_CLAUSE + " when there is a {{ q.belief_none }}% chance "
         "that there is no threat."
     ),
     "Q_readings": (
