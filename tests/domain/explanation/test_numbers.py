@@ -7,7 +7,7 @@ from fractions import Fraction
 from itertools import product
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from tests.support.models import SENSORS, THREATS, frac_percent, models, priors, spec
 
 from trustscout.domain.robot import Robot
@@ -42,6 +42,7 @@ def test_confidence_and_outcome_likelihood_state_the_belief(obs):
     assert ("safe" in a.explanations["S"]) == safe
 
 
+@settings(deadline=None)
 @given(priors(), models(detecting=False))
 def test_sensor_reliability_states_the_believed_model(prior, model):
     robot = Robot.fresh(spec(model, prior), 0)
@@ -55,6 +56,12 @@ def test_sensor_reliability_states_the_believed_model(prior, model):
         miss = sum(Fraction(repr(model.tables[s.id][det][r])) for r in s.negative)
         fa = sum(Fraction(repr(model.tables[s.id]["none"][r])) for r in s.positive)
         expected += [frac_percent(miss), frac_percent(fa)]
+        # Rows of the other threats the sensor does not detect are stated where they differ.
+        for t in THREATS:
+            if t not in ("none", det):
+                other = frac_percent(sum(Fraction(repr(model.tables[s.id][t][r])) for r in s.positive))
+                if other != frac_percent(fa):
+                    expected.append(other)
     assert numbers(text) == expected
 
 

@@ -1,0 +1,259 @@
+"""Every text of every shipped study agrees with the robot's decision, data and model.
+
+The walk is ``study preview``'s (a teammate who follows the advice; the practice mission
+with its own robot; one robot across missions where the study carries it over).  A robot's
+texts depend only on its ability and learning, not on which of them a condition shows, so
+each distinct robot of a study is walked once and **every** template is rendered at every
+building — a superset of what any condition shows.  Expected numbers are computed here from
+the history of the walk (what the robot saw and what was inside), in exact rationals from
+the config's decimals, and rounded half up by hand; nothing is read back from the template
+code.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import defaultdict
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from trustscout.domain.robot import Robot
+from trustscout.study.conditions import cells
+from trustscout.study.config import load_file
+from trustscout.study.encounter import assess, resolve, visit_order
+from trustscout.study.preview import PREVIEW_SEED, preview_cell
+from trustscout.study.robot_factory import build_mission, robot_setup
+from trustscout.study.validation import promises_learning
+
+CONFIGS = sorted((Path(__file__).resolve().parents[2] / "experiment_configs").glob("*.yaml"))
+
+
+def half_up(x: Fraction) -> int:
+    return int((x * 100 + Fraction(1, 2)) // 1)
+
+
+def dec(x: float) -> Fraction:
+    """The decimal the YAML wrote (the shortest repr of the parsed float)."""
+    return Fraction(repr(float(x)))
+
+
+def threshold(cfg) -> Fraction:
+    r = cfg.rewards
+    assert dec(r.compliance) == 1
+    injury = dec(r.minute_weight) * dec(r.injury_minutes) + dec(r.health_weight) * dec(r.injury_health)
+    return dec(r.minute_weight) * dec(r.gear_minutes) / injury
+
+
+def posterior_threat(prior, tables, readings) -> Fraction:
+    joint = {}
+    for t, pt in prior.items():
+        v = dec(pt)
+        for s, r in readings.items():
+            v *= tables[s][t][r]
+        joint[t] = v
+    return 1 - joint["none"] / sum(joint.values())
+
+
+def learned_tables(spec, history) -> dict:
+    """``(w·O₀ + n_r)/(w + n)`` from the walk's own history (model-based counts)."""
+    w = dec(spec.learning_spec.model_based.prior_weight)
+    n: dict = defaultdict(int)
+    for readings, threat in history:
+        for s, r in readings.items():
+            n[(s, threat, r)] += 1
+    out: dict = {}
+    for s, tab in spec.believed.tables.items():
+        out[s] = {}
+        for t, row in tab.items():
+            counts = {r: w * dec(p) + n[(s, t, r)] for r, p in row.items()}
+            total = sum(counts.values())
+            out[s][t] = {r: c / total for r, c in counts.items()}
+    return out
+
+
+def initial_tables(spec) -> dict:
+    return {s: {t: {r: dec(p) for r, p in row.items()} for t, row in tab.items()}
+            for s, tab in spec.believed.tables.items()}
+
+
+def supports(k: int, n: int, thr: Fraction) -> str:
+    return "gear" if Fraction(k, n) >= thr else "no_gear"
+
+
+def counts_in(text: str) -> tuple[int, int, bool] | None:
+    """(threats present, visits, introduced by "although") of a data text's counts."""
+    patterns = [
+        (r"although a threat was there (\d+) of the (\d+) times", lambda m: (int(m[1]), int(m[2]), True)),
+        (r"although a threat was there the one time", lambda m: (1, 1, True)),
+        (r"although a threat was there all (\d+) times", lambda m: (int(m[1]), int(m[1]), True)),
+        (r"although there was no threat the one time", lambda m: (0, 1, True)),
+        (r"although there was no threat on any of the (\d+) occasions", lambda m: (0, int(m[1]), True)),
+        (r"because not once \(out of (\d+)\)", lambda m: (0, int(m[1]), False)),
+        (r"because only (\d+) times? \(out of (\d+)\)", lambda m: (int(m[1]), int(m[2]), False)),
+        (r"because (\d+) times? \(out of (\d+)\) there was a threat", lambda m: (int(m[1]), int(m[2]), False)),
+    ]
+    for pattern, read in patterns:
+        m = re.search(pattern, text)
+        if m:
+            return read(m)
+    return None
+
+
+def walk(cfg, levels):
+    """(mission, building, assessment, report, robot, history before the building)."""
+    carried = None
+    history: list = []
+    for m_i, mission in enumerate(cfg.all_missions()):
+        practice = cfg.practice is not None and m_i == 0
+        lv = dict(cfg.practice_levels) if practice else dict(levels)
+        setup = robot_setup(cfg, lv)
+        if practice or cfg.carry_over == "fresh" or carried is None:
+            robot = Robot.fresh(setup.spec, PREVIEW_SEED)
+            seen: list = []
+        else:
+            robot = Robot.restore(setup.spec, carried.state())
+            seen = history
+        built = build_mission(cfg, mission)
+        for index in visit_order(cfg, mission):
+            a = assess(cfg, setup, robot, mission, index)
+            texts = dict(a.explanations)  # renders every template
+            before = list(seen)
+            report = resolve(cfg, robot, mission, index, a, a.recommendation)
+            yield mission, built.buildings[index], a, texts, report, robot, before
+            seen.append((dict(a.readings), built.buildings[index].threat))
+        if not practice:
+            carried, history = robot, seen
+
+
+def robots(cfg):
+    """One level set per distinct robot (ability × learning) of a study."""
+    out = {}
+    for cell in cells(cfg):
+        lv = cell.levels_for_mission(0)
+        out.setdefault((lv.get("ability"), lv.get("learning")), lv)
+    return list(out.values())
+
+
+CASES = [(p, i) for p in CONFIGS for i in range(len(robots(load_file(p))))]
+
+
+@pytest.mark.parametrize(("path", "which"), CASES, ids=[f"{p.stem}-{i}" for p, i in CASES])
+def test_every_text_agrees_with_the_decision_the_data_and_the_model(path, which):
+    cfg = load_file(path)
+    levels = robots(cfg)[which]
+    thr = threshold(cfg)
+    checked_data = 0
+    for _mission, building, a, texts, report, robot, history in walk(cfg, levels):
+        spec, mode, rec = robot.spec, robot.spec.mode, a.recommendation
+        key = ",".join(f"{s}={a.readings[s]}" for s in spec.believed.order)
+        prior = spec.threats.prior
+        wrong = not report.robot_correct
+        # The chance the decision rests on, from the history alone.
+        if mode == "model_free":
+            mf = spec.learning_spec.model_free
+            assert mf.learning_rate == "inverse_count" and mf.counterfactual  # shipped set-up
+            w = dec(mf.prior_weight)
+            n = sum(1 for r, _ in history if ",".join(f"{s}={r[s]}" for s in spec.believed.order) == key)
+            k = sum(1 for r, t in history
+                    if ",".join(f"{s}={r[s]}" for s in spec.believed.order) == key and t != "none")
+            p0 = posterior_threat(prior, initial_tables(spec), a.readings)
+            chance = (w * p0 + k) / (w + n)
+        else:
+            tables = learned_tables(spec, history) if mode == "model_based" else initial_tables(spec)
+            chance = posterior_threat(prior, tables, a.readings)
+            n = sum(1 for r, _ in history if ",".join(f"{s}={r[s]}" for s in spec.believed.order) == key)
+            k = sum(1 for r, t in history
+                    if ",".join(f"{s}={r[s]}" for s in spec.believed.order) == key and t != "none")
+        assert (chance >= thr) == (rec == "gear"), (building.name, chance, rec)
+
+        data = texts.get("data")
+        if data is not None:
+            checked_data += 1
+            found = counts_in(data)
+            if n == 0:
+                assert found is None and "not yet searched" in data
+            else:
+                assert found is not None, data
+                fk, fn, although = found
+                assert (fk, fn) == (k, n), data
+                # Counts on the other side of the threshold are only ever conceded.
+                assert although == (supports(k, n, thr) != rec), data
+            stated = re.search(r"puts the chance of a threat(?: here)? at (\d+)%", data)
+            assert stated is not None and int(stated[1]) == half_up(chance), data
+            if mode == "model_free":
+                p0_stated = re.search(r"(?:each with an? |training puts the chance of a threat at )(\d+)%", data)
+                assert p0_stated is not None and int(p0_stated[1]) == half_up(p0), data
+            assert ("below the" in data) == (rec == "no_gear"), data
+        # S and P speak of the model the robot decides with (static and model-based robots).
+        if mode != "model_free":
+            assert re.findall(r"\d+", texts["P"]) == [str(half_up(chance))]
+            conf = chance if rec == "gear" else 1 - chance
+            assert f"I am {half_up(conf)}% confident" in texts["S"]
+        # R states the size of the risk the decision rests on.
+        r_chance = re.search(r"chance that you are injured(?: if you enter the .*? without protective gear)? at "
+                             r"(less than 1%|more than 99%|\d+%)", texts["R"])
+        if r_chance is not None:
+            value = r_chance[1]
+            if value.endswith("%") and value[0].isdigit():
+                assert int(value[:-1]) == half_up(chance), texts["R"]
+        for tid in ("data", "R"):
+            if tid in texts and wrong:
+                assert not re.search(r"\b(?:0|100)%", texts[tid]), (tid, texts[tid])
+        # O: a model-based robot's learned rates, exactly from its counts.
+        if mode == "model_based":
+            tables = learned_tables(spec, history)
+            for s in spec.believed.sensors:
+                det = s.detects[0]
+                miss = sum(tables[s.id][det][r] for r in s.negative)
+                fa = sum(tables[s.id]["none"][r] for r in s.positive)
+                assert f"My {s.label} misses {spec.threats.label(det)} {half_up(miss)}% of the time and raises a false alarm {half_up(fa)}%" in texts["O"]
+        # Every sentence starts with a capital letter.
+        for tid, text in {**texts, **report.texts}.items():
+            assert not re.search(r"[.!?] [a-z]", text), (tid, text)
+        if mode == "none":
+            assert not promises_learning(report.texts.get("promise", "")), report.texts["promise"]
+    if levels.get("learning", "none") != "none":
+        assert checked_data > 0
+
+
+@pytest.fixture(scope="module")
+def rl():
+    return load_file(next(p for p in CONFIGS if p.stem == "rl_transparency"))
+
+
+@pytest.mark.parametrize("condition", ["mf_data_ack", "mb_data_ack"])
+def test_the_shown_data_text_never_argues_for_the_other_advice(rl, condition):
+    """The issue's examples: "only 2 times (out of 2)" before "no gear" is gone."""
+    cell = next(c for c in cells(rl) if c.id == condition)
+    result = preview_cell(rl, cell)
+    said = [(b["recommendation"], b["text"]) for m in result["missions"] for b in m["buildings"]]
+    assert said
+    for rec, text in said:
+        found = counts_in(text)
+        if found and found[1]:
+            k, n, although = found
+            assert although == (supports(k, n, Fraction(1, 2)) != rec), text
+
+
+def test_the_static_robot_does_not_promise_to_learn(rl):
+    cell = next(c for c in cells(rl) if c.id == "static_pomdp_ack")
+    result = preview_cell(rl, cell)
+    after = [b["after"] for m in result["missions"] for b in m["buildings"] if b["after"]]
+    assert len(after) >= 10
+    assert not any(promises_learning(t) for t in after), after[0]
+
+
+def test_the_design_crosses_acknowledgement_with_every_learning_and_explanation_cell(rl):
+    levels = [c.levels_for_mission(0) for c in cells(rl)]
+    pairs = {(lv["learning"], lv["explanation"]) for lv in levels}
+    for pair in pairs:
+        acks = {lv["acknowledgement"] for lv in levels if (lv["learning"], lv["explanation"]) == pair}
+        assert acks == {"yes", "no"}, pair
+    shown = {t for lv in levels for t in rl.explanation_sets[lv["explanation"]].shows}
+    assert {"Q", "Q_belief", "Q_readings", "policy_belief", "policy_readings", "data", "S", "O"} <= shown
+    learning = {lv["learning"] for lv in levels}
+    for mode in learning:
+        expl = {lv["explanation"] for lv in levels if lv["learning"] == mode}
+        assert len(expl) >= 7, (mode, expl)
