@@ -78,3 +78,28 @@ def test_unknown_learning_level_and_grid_sensor_are_field_errors():
     messages = " | ".join(str(i) for i in err.value.issues)
     assert "learning.model_free.matching.parameters.0.sensor: unknown sensor 'radar'" in messages
     assert "learning level 'deep' is not defined" in messages
+
+
+def test_a_promise_to_learn_from_a_robot_that_does_not_learn_is_a_warning():
+    from trustscout.study.validation import promise_warnings
+
+    broken = RL.read_text(encoding="utf-8") + (
+        "\ntemplates:\n  promise: I will update my algorithms when we return to base after the mission.\n"
+    )
+    cfg = parse_text(broken, "rl.yaml")  # valid: a warning, not an error
+    warned = {msg.split("'")[1] for _, msg in promise_warnings(cfg)}
+    # Exactly the acknowledging conditions of the robot that does not learn.
+    assert warned == {"static_none_ack", "static_pomdp_ack", "static_q_ack", "static_qb_ack",
+                      "static_qr_ack", "static_pb_ack", "static_pr_ack"}
+    assert list(promise_warnings(load_file(RL))) == []  # the shipped texts keep their word
+
+
+def test_the_cli_prints_the_warning(tmp_path, capsys):
+    from trustscout.cli import main
+
+    path = tmp_path / "rl.yaml"
+    path.write_text(RL.read_text(encoding="utf-8") + "\ntemplates:\n  promise: I'll learn from this.\n",
+                    encoding="utf-8")
+    assert main(["study", "validate", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "warning:" in err and "static_pomdp_ack" in err and "I'll learn from this." in err

@@ -3,7 +3,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from tests.domain.learning.learning_support import broken_camera, learning_spec
 from tests.support.models import TABLES_2016
@@ -133,3 +133,29 @@ def test_robots_restored_from_the_same_state_do_not_share_what_one_of_them_learn
     assert bystander.assess(READ, "Bank").recommendation == "no_gear"
     assert Robot.restore(spec, start).assess(READ, "Bank").recommendation == "no_gear"
     assert "camera misses armed gunmen 5%" in Robot.restore(spec, start).assess(READ, "Bank").explanations["O"]
+
+
+@settings(deadline=None, max_examples=60)
+@example(weight=20, readings=["nobody", "friendly", "nobody", "friendly"])  # 0.6/24 = 2.5% → 3%
+@given(
+    st.integers(1, 80).map(lambda k: k / 2),
+    st.lists(st.sampled_from(["nobody", "friendly", "suspicious"]), min_size=1, max_size=12),
+)
+def test_learned_rates_are_rounded_from_the_exact_counts(weight, readings):
+    """The O text's microphone false-alarm rate is ``(w·0.03 + n_suspicious)/(w + n)`` rounded
+    half up exactly — the config's decimals and integer counts, not the binary float."""
+    from tests.domain.learning.learning_support import EXPLAINER
+    from tests.support.models import model_2016, reward, threat_space
+
+    from trustscout.domain.robot import RobotSpec
+
+    ls = LearningSpec("model_based", model_based=ModelBasedSpec(prior_weight=weight))
+    robot = Robot.fresh(RobotSpec(threat_space(), model_2016(), reward(), EXPLAINER, ls), 0)
+    for i, mic in enumerate(readings):
+        r = {"camera": "false", "microphone": mic, "nbc": "false"}
+        robot.report_outcome(robot.assess(r, f"b{i}"), "none", "no_gear")
+    w = Fraction(repr(weight))
+    rate = (w * Fraction(3, 100) + readings.count("suspicious")) / (w + len(readings))
+    expected = int(rate * 100 + Fraction(1, 2))
+    text = robot.assess({"camera": "false", "microphone": "nobody", "nbc": "false"}, "Bank").explanations["O"]
+    assert f"My microphone misses armed gunmen 7% of the time and raises a false alarm {expected}%" in text
