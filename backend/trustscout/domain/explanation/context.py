@@ -40,34 +40,25 @@ def sensor_reliability(
     differs from the rate on ``none`` (a learning robot keeps those rows apart).
     """
 
-    def p(sid: str, t: str, r: str) -> Number:
-        return exact[sid][t][r] if exact is not None else model.p(sid, t, r)
-
     out = []
     for s in model.sensors:
         detected = [t for t in s.detects if t in model.threats]
         k = max(1, len(detected))
-        # Averaged over detected threats only when a sensor detects several (equal weights).
         if exact is not None:
-            detect_x: Number = sum((sum((p(s.id, t, r) for r in s.positive), Fraction(0)) for t in detected), Fraction(0)) / k
-            miss_x: Number = sum((sum((p(s.id, t, r) for r in s.negative), Fraction(0)) for t in detected), Fraction(0)) / k
+            rows: Mapping[str, Mapping[str, Number]] = exact[s.id]
+            zero: Number = Fraction(0)
         else:
-            detect_x = sum(model.detection_rate(s.id, t) for t in detected) / k
-            miss_x = sum(sum(model.p(s.id, t, r) for r in s.negative) for t in detected) / k
-
-        def alarm(t: str) -> int:
-            if exact is not None:
-                return percent(sum((p(s.id, t, r) for r in s.positive), Fraction(0)))
-            return percent(model.detection_rate(s.id, t))
-
-        false_alarm = alarm(NONE_THREAT)
-        others = []
-        for t in model.threats:
-            if t == NONE_THREAT or t in detected:
-                continue
-            rate = alarm(t)
-            if rate != false_alarm:
-                others.append({"threat": t, "threat_label": threats.label(t), "false_alarm": rate})
+            rows, zero = model.tables[s.id], 0.0
+        # Averaged over detected threats only when a sensor detects several (equal weights).
+        detect_x = sum((rows[t][r] for t in detected for r in s.positive), zero) / k
+        miss_x = sum((rows[t][r] for t in detected for r in s.negative), zero) / k
+        alarms = {t: percent(sum((rows[t][r] for r in s.positive), zero)) for t in model.threats}
+        false_alarm = alarms[NONE_THREAT]
+        others = [
+            {"threat": t, "threat_label": threats.label(t), "false_alarm": alarms[t]}
+            for t in model.threats
+            if t != NONE_THREAT and t not in detected and alarms[t] != false_alarm
+        ]
         out.append(
             {
                 "id": s.id,
@@ -107,11 +98,12 @@ def assessment_context(
     shown: Mapping[str, Number] = exact_belief if exact_belief is not None else belief
     p_none = shown[NONE_THREAT]
     p_threat = 1 - p_none
-    risk = chance_phrase(p_threat)
-    if threshold.p is not None and threshold.gear_at_or_above:
-        # Only a chance on the advice's side of the threshold explains it (float noise aside).
-        if (float(p_threat) >= threshold.p - 1e-9) != (not safe):
-            risk = None
+    risk: str | None = chance_phrase(p_threat)
+    # Only a chance on the advice's side of the threshold explains it (float noise aside).
+    if threshold.p is not None and threshold.gear_at_or_above and (
+        (float(p_threat) >= threshold.p - 1e-9) != (not safe)
+    ):
+        risk = None
     return {
         "building": building,
         "recommendation": decision.recommendation,
