@@ -268,6 +268,7 @@ class Robot:
             decision = Decision(values, decision.components, rec, tie)
         thr = threshold(self.reward, self.model.threats)
         policy, _, p_action, p_clauses = self.policy()
+        exact_belief = None if mode == MODEL_FREE else self._derived.exact_posterior(key, clean)
         context = assessment_context(
             building=building,
             readings=clean,
@@ -281,7 +282,7 @@ class Robot:
             policy_clauses=p_clauses,
             learning=mode,
             reliability=reliability,
-            exact_belief=None if mode == MODEL_FREE else self._derived.exact_posterior(key, clean),
+            exact_belief=exact_belief,
         )
         context.update(
             learning_context(
@@ -299,6 +300,7 @@ class Robot:
                 base=context,
                 exact_model=self._derived.exact,
                 initial_model=_start(self.spec)["exact"],
+                exact_belief=exact_belief,
             )
         )
         if mode == MODEL_FREE:

@@ -14,16 +14,19 @@ from __future__ import annotations
 
 from decimal import ROUND_HALF_UP, Decimal
 from fractions import Fraction
-from math import floor
 
 Number = float | int | Fraction
 
 
 def _half_up(x: Fraction) -> int:
-    """Round half up (towards +∞ at .5, as ``ROUND_HALF_UP`` does away from zero for x ≥ 0)."""
-    if x >= 0:
-        return floor(x + Fraction(1, 2))
-    return -floor(-x + Fraction(1, 2))
+    """Round half away from zero, as ``ROUND_HALF_UP`` does: ⌊|x| + ½⌋ with the sign of x.
+
+    In integers, ``⌊a/b + ½⌋ = (2a + b) // 2b`` for a ≥ 0, b > 0 (Fraction keeps b > 0).
+    """
+    a, b = x.numerator, x.denominator
+    if a >= 0:
+        return (2 * a + b) // (2 * b)
+    return -((2 * -a + b) // (2 * b))
 
 
 def percent(probability: Number) -> int:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from fractions import Fraction
+from functools import lru_cache
 from typing import Any
 
 from trustscout.domain.learning import experience
@@ -58,6 +59,7 @@ def with_article(phrase: str) -> str:
     return ("an " if an else "a ") + phrase
 
 
+@lru_cache(maxsize=64)
 def exact_threshold(reward: Any, threats: tuple[str, ...]) -> tuple[Fraction | None, bool]:
     """The P(threat) where the advice switches, exactly, and whether gear lies at or above it.
 
@@ -91,11 +93,15 @@ def exact_p_threat(prior: Mapping[str, float], tables: ExactTables, readings: Re
     return None if post is None else 1 - post[NONE_THREAT]
 
 
+@lru_cache(maxsize=64)
+def _exact_prior(prior: tuple[tuple[str, float], ...]) -> tuple[tuple[str, Fraction], ...]:
+    return tuple((t, fraction(p)) for t, p in prior)
+
+
 def exact_posterior(prior: Mapping[str, float], tables: ExactTables, readings: Readings) -> dict[str, Fraction] | None:
     """``b(t) ∝ prior(t)·Π_s O[s][t][r_s]`` in rationals; None if ω is impossible."""
     joint: dict[str, Fraction] = {}
-    for t, pt in prior.items():
-        v = fraction(pt)
+    for t, v in _exact_prior(tuple(prior.items())):
         for s, r in readings.items():
             v *= tables[s][t][r]
         joint[t] = v
@@ -126,7 +132,9 @@ def data_context(
     recommendation: Action,
     exact_model: ExactTables | None,
     initial_model: ExactTables,
+    exact_belief: Mapping[str, Fraction] | None = None,
 ) -> dict[str, Any]:
+    """``exact_belief``: the robot's posterior of ``readings`` under ``exact_model``, if known."""
     data = learning["experience"]
     n, k = experience.visits(data, key), experience.threat_present(data, key)
     thr, gear_above = exact_threshold(spec.reward, tuple(spec.threats.ids))
@@ -158,7 +166,10 @@ def data_context(
                    prior_chance_a=with_article(chance_phrase(p0)),
                    training=int(w) if w.denominator == 1 else float(w))
     elif spec.learning_spec.mode == "model_based" and exact_model is not None:
-        chance = exact_p_threat(prior, exact_model, readings)
+        if exact_belief is not None:
+            chance = 1 - exact_belief[NONE_THREAT]
+        else:
+            chance = exact_p_threat(prior, exact_model, readings)
         if chance is not None:
             out["basis"] = "model"
     if chance is not None:

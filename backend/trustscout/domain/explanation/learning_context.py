@@ -139,6 +139,7 @@ def learning_context(
     base: Mapping[str, Any],
     exact_model: Any = None,
     initial_model: Any = None,
+    exact_belief: Any = None,
 ) -> dict[str, Any]:
     """The learning keys of an assessment's context (added to the POMDP keys)."""
     ls = spec.learning_spec
@@ -161,7 +162,7 @@ def learning_context(
         return out
     out["data"] = data_context(
         spec=spec, learning=learning, key=key, readings=readings, recommendation=rec,
-        exact_model=exact_model, initial_model=initial_model,
+        exact_model=exact_model, initial_model=initial_model, exact_belief=exact_belief,
     )
     if ls.mode == "model_free":
         now = costs(learning["q"][key], completion)

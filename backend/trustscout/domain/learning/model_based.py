@@ -12,10 +12,14 @@ Compliance (optional, off by default): ``P(follow) = (w_c·c₀ + followed) / (w
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from fractions import Fraction
+from functools import lru_cache
+from math import lcm
 from typing import Any
 
+from trustscout.domain.canonical import canonical_json
 from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.spec import ModelBasedSpec
 from trustscout.domain.types import Readings, ThreatId
@@ -80,13 +84,28 @@ def exact_model(
     the integer observations (``experience.sensor_counts``).  It equals ``model_from_counts``
     of the float counts up to float rounding, and is what the rounding rule must see.
     """
-    w = fraction(weight)
+    scaled, scale = _scaled_prior(canonical_json(initial), weight)
     out: ExactTable = {}
-    for s, tab in initial.items():
+    for s, tab in scaled.items():
         out[s] = {}
         for t, row in tab.items():
             seen = observed.get(s, {}).get(t, {})
-            counts = {r: w * fraction(p) + int(seen.get(r, 0)) for r, p in row.items()}
-            total = sum(counts.values(), Fraction(0))
-            out[s][t] = {r: (c / total if total > 0 else Fraction(1, len(row))) for r, c in counts.items()}
+            counts = {r: a + scale * int(seen.get(r, 0)) for r, a in row.items()}
+            total = sum(counts.values())
+            out[s][t] = {r: (Fraction(c, total) if total > 0 else Fraction(1, len(row))) for r, c in counts.items()}
     return out
+
+
+@lru_cache(maxsize=256)
+def _scaled_prior(initial_json: str, weight: float) -> tuple[dict[str, dict[str, dict[str, int]]], int]:
+    """``w·O₀`` as integers over one common denominator (parsed once per model and weight)."""
+    initial = json.loads(initial_json)
+    w = fraction(weight)
+    exact = {s: {t: {r: w * fraction(p) for r, p in row.items()} for t, row in tab.items()} for s, tab in initial.items()}
+    scale = 1
+    for tab in exact.values():
+        for row in tab.values():
+            for v in row.values():
+                scale = lcm(scale, v.denominator)
+    scaled = {s: {t: {r: int(v * scale) for r, v in row.items()} for t, row in tab.items()} for s, tab in exact.items()}
+    return scaled, scale
