@@ -88,17 +88,22 @@ def argmax(v: Mapping[str, Fraction]) -> str:
 def rates(model: Mapping[str, Any], cfg: Mapping[str, Any]) -> dict[str, dict[str, str]]:
     """Per sensor label: the whole-percent miss and false-alarm rates the robot states.
 
-    Summed and rounded in floats, as the robot does, so a model recorded by the robot gives
-    exactly the robot's rounding (an exact 2.5% may be a float just below it).
+    A counted rate is the ratio ``(w·O₀ + n_r)/(w + n)`` of small rationals; the recorded
+    float is that ratio to within an ulp, so the nearest fraction with a denominator below
+    10⁶ *is* the ratio.  It is rounded half up exactly (an exact 2.5% is 3%, although its
+    float lies just below 0.025).
     """
+    def exact(p: Any) -> Fraction:
+        return Fraction(float(p)).limit_denominator(10**6)
+
     out = {}
     for sid, s in cfg["sensors"].items():
         positive = set(s["positive"])
         detected = s["detects"]
-        miss = sum(sum(float(p) for r, p in model[sid][t].items() if r not in positive) for t in detected)
-        alarm = sum(float(p) for r, p in model[sid]["none"].items() if r in positive)
-        out[s["label"]] = {"miss": half_up(miss / len(detected), scale=100),
-                           "false_alarm": half_up(alarm, scale=100)}
+        miss = sum((exact(p) for t in detected for r, p in model[sid][t].items() if r not in positive), Fraction(0))
+        alarm = sum((exact(p) for r, p in model[sid]["none"].items() if r in positive), Fraction(0))
+        out[s["label"]] = {"miss": str(int(miss * 100 / len(detected) + Fraction(1, 2))),
+                           "false_alarm": str(int(alarm * 100 + Fraction(1, 2)))}
     return out
 
 

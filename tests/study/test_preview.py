@@ -13,11 +13,22 @@ code.
 from __future__ import annotations
 
 import re
-from collections import defaultdict
 from fractions import Fraction
 from pathlib import Path
 
 import pytest
+from tests.support.texts import (
+    CHANCE,
+    counts_in,
+    dec,
+    half_up,
+    initial_tables,
+    learned_tables,
+    posterior_threat,
+    says_chance,
+    supports,
+    threshold,
+)
 
 from trustscout.domain.robot import Robot
 from trustscout.study.conditions import cells
@@ -28,77 +39,6 @@ from trustscout.study.robot_factory import build_mission, robot_setup
 from trustscout.study.validation import promises_learning
 
 CONFIGS = sorted((Path(__file__).resolve().parents[2] / "experiment_configs").glob("*.yaml"))
-
-
-def half_up(x: Fraction) -> int:
-    return int((x * 100 + Fraction(1, 2)) // 1)
-
-
-def dec(x: float) -> Fraction:
-    """The decimal the YAML wrote (the shortest repr of the parsed float)."""
-    return Fraction(repr(float(x)))
-
-
-def threshold(cfg) -> Fraction:
-    r = cfg.rewards
-    assert dec(r.compliance) == 1
-    injury = dec(r.minute_weight) * dec(r.injury_minutes) + dec(r.health_weight) * dec(r.injury_health)
-    return dec(r.minute_weight) * dec(r.gear_minutes) / injury
-
-
-def posterior_threat(prior, tables, readings) -> Fraction:
-    joint = {}
-    for t, pt in prior.items():
-        v = dec(pt)
-        for s, r in readings.items():
-            v *= tables[s][t][r]
-        joint[t] = v
-    return 1 - joint["none"] / sum(joint.values())
-
-
-def learned_tables(spec, history) -> dict:
-    """``(w·O₀ + n_r)/(w + n)`` from the walk's own history (model-based counts)."""
-    w = dec(spec.learning_spec.model_based.prior_weight)
-    n: dict = defaultdict(int)
-    for readings, threat in history:
-        for s, r in readings.items():
-            n[(s, threat, r)] += 1
-    out: dict = {}
-    for s, tab in spec.believed.tables.items():
-        out[s] = {}
-        for t, row in tab.items():
-            counts = {r: w * dec(p) + n[(s, t, r)] for r, p in row.items()}
-            total = sum(counts.values())
-            out[s][t] = {r: c / total for r, c in counts.items()}
-    return out
-
-
-def initial_tables(spec) -> dict:
-    return {s: {t: {r: dec(p) for r, p in row.items()} for t, row in tab.items()}
-            for s, tab in spec.believed.tables.items()}
-
-
-def supports(k: int, n: int, thr: Fraction) -> str:
-    return "gear" if Fraction(k, n) >= thr else "no_gear"
-
-
-def counts_in(text: str) -> tuple[int, int, bool] | None:
-    """(threats present, visits, introduced by "although") of a data text's counts."""
-    patterns = [
-        (r"although a threat was there (\d+) of the (\d+) times", lambda m: (int(m[1]), int(m[2]), True)),
-        (r"although a threat was there the one time", lambda m: (1, 1, True)),
-        (r"although a threat was there all (\d+) times", lambda m: (int(m[1]), int(m[1]), True)),
-        (r"although there was no threat the one time", lambda m: (0, 1, True)),
-        (r"although there was no threat on any of the (\d+) occasions", lambda m: (0, int(m[1]), True)),
-        (r"because not once \(out of (\d+)\)", lambda m: (0, int(m[1]), False)),
-        (r"because only (\d+) times? \(out of (\d+)\)", lambda m: (int(m[1]), int(m[2]), False)),
-        (r"because (\d+) times? \(out of (\d+)\) there was a threat", lambda m: (int(m[1]), int(m[2]), False)),
-    ]
-    for pattern, read in patterns:
-        m = re.search(pattern, text)
-        if m:
-            return read(m)
-    return None
 
 
 def walk(cfg, levels):
@@ -180,8 +120,8 @@ def test_every_text_agrees_with_the_decision_the_data_and_the_model(path, which)
                 assert (fk, fn) == (k, n), data
                 # Counts on the other side of the threshold are only ever conceded.
                 assert although == (supports(k, n, thr) != rec), data
-            stated = re.search(r"puts the chance of a threat(?: here)? at (\d+)%", data)
-            assert stated is not None and int(stated[1]) == half_up(chance), data
+            stated = re.search(r"puts the chance of a threat(?: here)? at " + CHANCE, data)
+            assert stated is not None and says_chance(stated[1], chance), data
             if mode == "model_free":
                 p0_stated = re.search(r"(?:each with an? |training puts the chance of a threat at )(\d+)%", data)
                 assert p0_stated is not None and int(p0_stated[1]) == half_up(p0), data
