@@ -87,10 +87,12 @@ def test_a_promise_to_learn_from_a_robot_that_does_not_learn_is_a_warning():
         "\ntemplates:\n  promise: I will update my algorithms when we return to base after the mission.\n"
     )
     cfg = parse_text(broken, "rl.yaml")  # valid: a warning, not an error
-    warned = {msg.split("'")[1] for _, msg in promise_warnings(cfg)}
+    warnings = list(promise_warnings(cfg))
+    assert len(warnings) == 1 and warnings[0][0] == ("templates", "promise")
+    named = set(warnings[0][1].split("(conditions: ")[1].rstrip(")").split(", "))
     # Exactly the acknowledging conditions of the robot that does not learn.
-    assert warned == {"static_none_ack", "static_pomdp_ack", "static_q_ack", "static_qb_ack",
-                      "static_qr_ack", "static_pb_ack", "static_pr_ack"}
+    assert named == {"static_none_ack", "static_pomdp_ack", "static_q_ack", "static_qb_ack",
+                     "static_qr_ack", "static_pb_ack", "static_pr_ack"}
     assert list(promise_warnings(load_file(RL))) == []  # the shipped texts keep their word
 
 

@@ -112,40 +112,39 @@ def promises_learning(text: str) -> bool:
 
 
 def promise_warnings(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
-    """Conditions whose texts promise learning the condition's robot does not do.
+    """Texts that promise learning the condition's robot does not do, one warning per text.
 
-    Every text such a robot can say after an error (``acknowledgement``, ``promise``) and
-    every text its condition shows is rendered for a sample error; one that promises to
-    learn, update or improve is a warning naming the condition and the template.  Not an
-    error: a researcher may deliberately study a broken promise, but should know.
+    Every text a robot that does not learn can say after an error (``acknowledgement``,
+    ``promise``) and every text its condition shows is rendered for a sample error; one that
+    promises to learn, update or improve is a warning naming the template and the conditions.
+    Not an error: a researcher may deliberately study a broken promise, but should know.
     """
-    seen: set[tuple[str, str]] = set()
+    found: dict[tuple[str, str], list[str]] = {}
     for cell in enumerate_cells(cfg.design):
         for m_i in range(max(1, len(cfg.missions))):
             levels = cell.levels_for_mission(m_i)
             try:
                 setup = robot_setup(cfg, levels)
-            except (TemplateProblem, DomainError):
-                continue
-            if setup.spec.mode != "none":
-                continue
-            robot = Robot.fresh(setup.spec, 0)
-            readings: dict[SensorId, Reading] = {sid: s.default for sid, s in cfg.sensors.items()}
-            try:
+                if setup.spec.mode != "none":
+                    continue
+                robot = Robot.fresh(setup.spec, 0)
+                readings: dict[SensorId, Reading] = {sid: s.default for sid, s in cfg.sensors.items()}
                 a = robot.assess(readings, SAMPLE_BUILDING)
-                wrong = "no_gear" if a.recommendation == "gear" else "gear"
-                threat = next((t.id for t in cfg.threats if t.id != "none"), "none") if wrong == "no_gear" else "none"
+                # The threat that makes this advice an error.
+                threat = next((t.id for t in cfg.threats if t.id != "none"), "none") if a.recommendation == "no_gear" else "none"
                 report = robot.report_outcome(a, threat, a.recommendation)
             except (TemplateProblem, DomainError):
-                continue
+                continue  # reported by ``rendering_issues``
             said = [(t, a.explanations[t]) for t in setup.shows + setup.on_demand if t in a.explanations]
             if setup.acknowledgement:
                 said += [(t, report.texts[t]) for t in ("acknowledgement", "promise") if t in report.texts]
             for tid, text in said:
-                if promises_learning(text) and (cell.id, tid) not in seen:
-                    seen.add((cell.id, tid))
-                    yield ("templates", tid), (
-                        f"condition {cell.id!r}: its robot does not learn (learning "
-                        f"{levels.get('learning', 'none')!r}), but its {tid!r} text promises to: "
-                        f"{text!r}"
-                    )
+                if promises_learning(text):
+                    conditions = found.setdefault((tid, text), [])
+                    if cell.id not in conditions:
+                        conditions.append(cell.id)
+    for (tid, text), conditions in found.items():
+        yield ("templates", tid), (
+            f"the robot of {len(conditions)} condition(s) does not learn, but its {tid!r} text "
+            f"promises to: {text!r} (conditions: {', '.join(conditions)})"
+        )

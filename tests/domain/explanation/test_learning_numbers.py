@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from decimal import Decimal
 from fractions import Fraction
 
 import numpy as np
@@ -146,3 +147,16 @@ def test_the_model_a_robot_speaks_from_is_its_own_or_the_matched_one():
     assert f"My camera misses armed gunmen {miss}% of the time" in text
     mb, _ = trained("model_based")
     assert mb.communicated_model() == mb.model
+
+
+def test_learned_compliance_is_rounded_from_its_counts():
+    """(10·1 + 47 followed) / (10 + 190) = 57/200 = 28.5% exactly → 29% (its float is 0.28499…)."""
+    robot = Robot.fresh(learning_spec("model_based", learn_compliance=True), 0)
+    for i in range(190):
+        a = robot.assess(READ, f"b{i}")
+        other = "gear" if a.recommendation == "no_gear" else "no_gear"
+        robot.report_outcome(a, "none", a.recommendation if i < 47 else other)
+    assert Decimal(57 / 200) < Decimal("0.285")  # the float lies just below the half
+    text = robot.assess(READ, "Bank").explanations["compliance_model"]
+    assert text.startswith("I plan my advice on the assumption that you follow it 29% of the time")
+    assert "so far you have followed it 47 of 190 times" in text

@@ -19,7 +19,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from fractions import Fraction
+
 from trustscout.domain.explanation.data_context import data_context
+from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.policy_matching import Matches
 from trustscout.domain.rounding import one_decimal, percent
 from trustscout.domain.sensors import ObservationModel, Sensor
@@ -123,6 +126,16 @@ def matches_context(matches: Matches, model: ObservationModel, reliability: list
 
 
 
+def _exact_compliance(ls: Any, seen: Mapping[str, Any], initial: float, current: float) -> Fraction | float:
+    """A learned compliance is ``(w·c₀ + followed)/(w + n)``: rounded from that ratio exactly."""
+    if not ls.learn_compliance:
+        return fraction(current)
+    w, n = fraction(ls.compliance_prior_weight), int(seen.get("total", 0))
+    if w + n == 0:
+        return fraction(initial)
+    return (w * fraction(initial) + int(seen.get("followed", 0))) / (w + n)
+
+
 def learning_context(
     *,
     spec: Any,
@@ -152,7 +165,7 @@ def learning_context(
         "why_not": {"other": other(rec)},
         "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),
         "compliance": {
-            "percent": percent(compliance),
+            "percent": percent(_exact_compliance(ls, seen, spec.reward.compliance, compliance)),
             "learned": ls.learn_compliance,
             "followed": int(seen.get("followed", 0)),
             "total": int(seen.get("total", 0)),
