@@ -17,9 +17,8 @@ Costs print with one decimal (``rounding.one_decimal``); percentages with ``perc
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
-
 from fractions import Fraction
+from typing import Any
 
 from trustscout.domain.explanation.data_context import data_context
 from trustscout.domain.learning.exact import fraction
