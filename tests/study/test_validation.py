@@ -91,3 +91,30 @@ def test_an_override_that_takes_too_long_to_render_is_one_error_at_its_line():
     line = next(i for i, t in enumerate(text.splitlines(), 1) if t.startswith("  S: "))
     assert (issue.path, issue.line) == ("templates.S", line)
     assert "template 'S': the template takes more than 20,000 steps" in issue.message
+
+
+def test_a_promise_to_learn_from_a_robot_that_does_not_learn_is_a_warning():
+    from trustscout.study.validation import promise_warnings
+
+    broken = RL.read_text(encoding="utf-8") + (
+        "\ntemplates:\n  promise: I will update my algorithms when we return to base after the mission.\n"
+    )
+    cfg = parse_text(broken, "rl.yaml")  # valid: a warning, not an error
+    warnings = list(promise_warnings(cfg))
+    assert len(warnings) == 1 and warnings[0][0] == ("templates", "promise")
+    named = set(warnings[0][1].split("(conditions: ")[1].rstrip(")").split(", "))
+    # Exactly the acknowledging conditions of the robot that does not learn.
+    assert named == {"static_none_ack", "static_pomdp_ack", "static_q_ack", "static_qb_ack",
+                     "static_qr_ack", "static_pb_ack", "static_pr_ack"}
+    assert list(promise_warnings(load_file(RL))) == []  # the shipped texts keep their word
+
+
+def test_the_cli_prints_the_warning(tmp_path, capsys):
+    from trustscout.cli import main
+
+    path = tmp_path / "rl.yaml"
+    path.write_text(RL.read_text(encoding="utf-8") + "\ntemplates:\n  promise: I'll learn from this.\n",
+                    encoding="utf-8")
+    assert main(["study", "validate", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "warning:" in err and "static_pomdp_ack" in err and "I'll learn from this." in err

@@ -11,6 +11,7 @@ explanation set.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 
 from trustscout.domain.explanation.learning_templates import renderable
@@ -108,3 +109,56 @@ def _domain_loc(cfg: StudyConfig, learning: str) -> Loc:
 def _template_loc(cfg: StudyConfig, exc: TemplateProblem, loc: Loc) -> Loc:
     """A researcher's override that fails is reported at the override, else at ``loc``."""
     return ("templates", exc.template_id) if exc.template_id in cfg.templates else loc
+
+
+
+#: "I will update my algorithms", "I'll learn from this", "I am going to improve" …: a
+#: promise to change, which a robot that never learns breaks in view of the participant.
+_PROMISE = re.compile(
+    r"\b(?:i will|i'll|i am going to|i'm going to|i shall|i promise to)\b[^.!?]*?"
+    r"\b(?:learn|updat|improv|adjust|correct|recalibrat|get better|do better|retrain|fix)",
+    re.IGNORECASE,
+)
+
+
+def promises_learning(text: str) -> bool:
+    return bool(_PROMISE.search(text))
+
+
+def promise_warnings(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
+    """Texts that promise learning the condition's robot does not do, one warning per text.
+
+    Every text a robot that does not learn can say after an error (``acknowledgement``,
+    ``promise``) and every text its condition shows is rendered for a sample error; one that
+    promises to learn, update or improve is a warning naming the template and the conditions.
+    Not an error: a researcher may deliberately study a broken promise, but should know.
+    """
+    found: dict[tuple[str, str], list[str]] = {}
+    for cell in enumerate_cells(cfg.design):
+        for m_i in range(max(1, len(cfg.missions))):
+            levels = cell.levels_for_mission(m_i)
+            try:
+                setup = robot_setup(cfg, levels)
+                if setup.spec.mode != "none":
+                    continue
+                robot = Robot.fresh(setup.spec, 0)
+                readings: dict[SensorId, Reading] = {sid: s.default for sid, s in cfg.sensors.items()}
+                a = robot.assess(readings, SAMPLE_BUILDING)
+                # The threat that makes this advice an error.
+                threat = next((t.id for t in cfg.threats if t.id != "none"), "none") if a.recommendation == "no_gear" else "none"
+                report = robot.report_outcome(a, threat, a.recommendation)
+            except (TemplateProblem, DomainError):
+                continue  # reported by ``rendering_issues``
+            said = [(t, a.explanations[t]) for t in setup.shows + setup.on_demand if t in a.explanations]
+            if setup.acknowledgement:
+                said += [(t, report.texts[t]) for t in ("acknowledgement", "promise") if t in report.texts]
+            for tid, text in said:
+                if promises_learning(text):
+                    conditions = found.setdefault((tid, text), [])
+                    if cell.id not in conditions:
+                        conditions.append(cell.id)
+    for (tid, text), conditions in found.items():
+        yield ("templates", tid), (
+            f"the robot of {len(conditions)} condition(s) does not learn, but its {tid!r} text "
+            f"promises to: {text!r} (conditions: {', '.join(conditions)})"
+        )

@@ -15,33 +15,59 @@ percent), ``readings`` (list of ``sensor``, ``label``, ``reading``, ``phrase``,
 from __future__ import annotations
 
 from collections.abc import Mapping
+from fractions import Fraction
 from typing import Any
 
 from trustscout.domain.decision import Decision, Threshold
-from trustscout.domain.rounding import percent
+from trustscout.domain.explanation.data_context import chance_phrase
+from trustscout.domain.rounding import Number, percent
 from trustscout.domain.sensors import ObservationModel
 from trustscout.domain.threats import ThreatSpace
 from trustscout.domain.types import NO_GEAR, NONE_THREAT, Readings
 
 
-def sensor_reliability(model: ObservationModel, threats: ThreatSpace) -> list[dict[str, Any]]:
-    """Per sensor: miss rate on the threats it detects, false-alarm rate on ``none``."""
+def sensor_reliability(
+    model: ObservationModel,
+    threats: ThreatSpace,
+    exact: Mapping[str, Mapping[str, Mapping[str, Fraction]]] | None = None,
+) -> list[dict[str, Any]]:
+    """Per sensor: miss rate on the threats it detects, false-alarm rate on ``none``.
+
+    ``exact`` (sensor → threat → reading → Fraction) is the same model as ``model`` in
+    exact arithmetic, where the robot has it (a model-based robot counting observations):
+    the rates are then rounded from the exact ratio of counts.  ``other_alarms`` lists the
+    false-alarm rate for each other threat the sensor does not detect whose rounded percent
+    differs from the rate on ``none`` (a learning robot keeps those rows apart).
+    """
+
     out = []
     for s in model.sensors:
         detected = [t for t in s.detects if t in model.threats]
+        k = max(1, len(detected))
+        if exact is not None:
+            rows: Mapping[str, Mapping[str, Number]] = exact[s.id]
+            zero: Number = Fraction(0)
+        else:
+            rows, zero = model.tables[s.id], 0.0
         # Averaged over detected threats only when a sensor detects several (equal weights).
-        detect = sum(model.detection_rate(s.id, t) for t in detected) / max(1, len(detected))
-        miss = sum(sum(model.p(s.id, t, r) for r in s.negative) for t in detected) / max(
-            1, len(detected)
-        )
+        detect_x = sum((rows[t][r] for t in detected for r in s.positive), zero) / k
+        miss_x = sum((rows[t][r] for t in detected for r in s.negative), zero) / k
+        alarms = {t: percent(sum((rows[t][r] for r in s.positive), zero)) for t in model.threats}
+        false_alarm = alarms[NONE_THREAT]
+        others = [
+            {"threat": t, "threat_label": threats.label(t), "false_alarm": alarms[t]}
+            for t in model.threats
+            if t != NONE_THREAT and t not in detected and alarms[t] != false_alarm
+        ]
         out.append(
             {
                 "id": s.id,
                 "label": s.label,
                 "detects_label": " or ".join(threats.label(t) for t in detected),
-                "detect": percent(detect),
-                "miss": percent(miss),
-                "false_alarm": percent(model.detection_rate(s.id, NONE_THREAT)),
+                "detect": percent(detect_x),
+                "miss": percent(miss_x),
+                "false_alarm": false_alarm,
+                "other_alarms": others,
             }
         )
     return out
@@ -61,17 +87,31 @@ def assessment_context(
     policy_clauses: list[str],
     learning: str,
     reliability: list[dict[str, Any]] | None = None,
+    exact_belief: Mapping[str, Fraction] | None = None,
 ) -> dict[str, Any]:
-    """``reliability`` may be passed precomputed: it changes only when the model does."""
+    """``reliability`` may be passed precomputed: it changes only when the model does.
+
+    ``exact_belief`` is the same posterior in rationals (where the model has exact
+    rationals): percentages are then rounded from it, so an exact half rounds up.
+    """
     safe = decision.recommendation == NO_GEAR
-    p_none = belief[NONE_THREAT]
+    shown: Mapping[str, Number] = exact_belief if exact_belief is not None else belief
+    p_none = shown[NONE_THREAT]
+    p_threat = 1 - p_none
+    risk: str | None = chance_phrase(p_threat)
+    # Only a chance on the advice's side of the threshold explains it (float noise aside).
+    if threshold.p is not None and threshold.gear_at_or_above and (
+        (float(p_threat) >= threshold.p - 1e-9) != (not safe)
+    ):
+        risk = None
     return {
         "building": building,
         "recommendation": decision.recommendation,
         "safe": safe,
-        "confidence": percent(p_none if safe else 1.0 - p_none),
-        "p_threat": percent(1.0 - p_none),
-        "belief": {t: percent(p) for t, p in belief.items()},
+        "confidence": percent(p_none if safe else p_threat),
+        "p_threat": percent(p_threat),
+        "risk": {"chance": risk},
+        "belief": {t: percent(p) for t, p in shown.items()},
         "readings": [
             {
                 "sensor": s.id,

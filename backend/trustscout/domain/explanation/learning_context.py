@@ -17,13 +17,15 @@ Costs print with one decimal (``rounding.one_decimal``); percentages with ``perc
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from fractions import Fraction
 from typing import Any
 
-from trustscout.domain.learning import experience
+from trustscout.domain.explanation.data_context import data_context
+from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.policy_matching import Matches
 from trustscout.domain.rounding import one_decimal, percent
 from trustscout.domain.sensors import ObservationModel, Sensor
-from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, Action, Readings, other
+from trustscout.domain.types import ACTIONS, GEAR, NO_GEAR, NONE_THREAT, Action, Readings, other
 
 PHRASES = {GEAR: "wearing protective gear", NO_GEAR: "not wearing protective gear"}
 
@@ -63,11 +65,6 @@ def readings_clause(readings: Sequence[Mapping[str, Any]]) -> str:
     if len(phrases) <= 1:
         return "".join(phrases)
     return ", ".join(phrases[:-1]) + " and " + phrases[-1]
-
-
-def data_context(data: Mapping[str, Any], key: str) -> dict[str, int]:
-    n, k = experience.visits(data, key), experience.threat_present(data, key)
-    return {"visits": n, "threat_present": k, "no_threat": n - k}
 
 
 def reliability_changes(before: list[dict[str, Any]], after: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -128,6 +125,16 @@ def matches_context(matches: Matches, model: ObservationModel, reliability: list
 
 
 
+def _exact_compliance(ls: Any, seen: Mapping[str, Any], initial: float, current: float) -> Fraction | float:
+    """A learned compliance is ``(w·c₀ + followed)/(w + n)``: rounded from that ratio exactly."""
+    if not ls.learn_compliance:
+        return fraction(current)
+    w, n = fraction(ls.compliance_prior_weight), int(seen.get("total", 0))
+    if w + n == 0:
+        return fraction(initial)
+    return (w * fraction(initial) + int(seen.get("followed", 0))) / (w + n)
+
+
 def learning_context(
     *,
     spec: Any,
@@ -142,6 +149,9 @@ def learning_context(
     start_reliability: list[dict[str, Any]],
     matched: Any,
     base: Mapping[str, Any],
+    exact_model: Any = None,
+    initial_model: Any = None,
+    exact_belief: Any = None,
 ) -> dict[str, Any]:
     """The learning keys of an assessment's context (added to the POMDP keys)."""
     ls = spec.learning_spec
@@ -149,12 +159,12 @@ def learning_context(
     rec = decision.recommendation
     seen = learning.get("compliance_seen", {})
     out: dict[str, Any] = {
-        "q": q_values(decision.values, completion),
+        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT]},
         "readings_clause": readings_clause(base["readings"]),
         "why_not": {"other": other(rec)},
         "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),
         "compliance": {
-            "percent": percent(compliance),
+            "percent": percent(_exact_compliance(ls, seen, spec.reward.compliance, compliance)),
             "learned": ls.learn_compliance,
             "followed": int(seen.get("followed", 0)),
             "total": int(seen.get("total", 0)),
@@ -162,7 +172,10 @@ def learning_context(
     }
     if not ls.learns:
         return out
-    out["data"] = data_context(learning["experience"], key)
+    out["data"] = data_context(
+        spec=spec, learning=learning, key=key, readings=readings, recommendation=rec,
+        exact_model=exact_model, initial_model=initial_model, exact_belief=exact_belief,
+    )
     if ls.mode == "model_free":
         now = costs(learning["q"][key], completion)
         start = costs(start_policy["q"][key], completion)

@@ -12,9 +12,15 @@ Compliance (optional, off by default): ``P(follow) = (w_c·c₀ + followed) / (w
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from fractions import Fraction
+from functools import lru_cache
+from math import lcm
 from typing import Any
 
+from trustscout.domain.canonical import canonical_json
+from trustscout.domain.learning.exact import fraction
 from trustscout.domain.learning.spec import ModelBasedSpec
 from trustscout.domain.types import Readings, ThreatId
 
@@ -61,3 +67,45 @@ def update(
 def compliance(state: Mapping[str, Any], initial: float, weight: float) -> float:
     followed, total = int(state.get("followed", 0)), int(state.get("total", 0))
     return (weight * initial + followed) / (weight + total) if weight + total > 0 else initial
+
+
+ExactTable = dict[str, dict[str, dict[str, Fraction]]]
+
+
+def exact_model(
+    initial: Mapping[str, Mapping[str, Mapping[str, float]]],
+    weight: float,
+    observed: Mapping[str, Mapping[str, Mapping[str, int]]],
+) -> ExactTable:
+    """The counts model in exact rationals, for rounding the rates a participant reads.
+
+    ``O[s][t][r] = (w·O₀[s][t][r] + n[s][t][r]) / (w + n[s][t])`` with ``w`` and ``O₀`` the
+    decimals the config was written in (``0.03`` → 3/100, not its binary float) and ``n``
+    the integer observations (``experience.sensor_counts``).  It equals ``model_from_counts``
+    of the float counts up to float rounding, and is what the rounding rule must see.
+    """
+    scaled, scale = _scaled_prior(canonical_json(initial), weight)
+    out: ExactTable = {}
+    for s, tab in scaled.items():
+        out[s] = {}
+        for t, row in tab.items():
+            seen = observed.get(s, {}).get(t, {})
+            counts = {r: a + scale * int(seen.get(r, 0)) for r, a in row.items()}
+            total = sum(counts.values())
+            out[s][t] = {r: (Fraction(c, total) if total > 0 else Fraction(1, len(row))) for r, c in counts.items()}
+    return out
+
+
+@lru_cache(maxsize=256)
+def _scaled_prior(initial_json: str, weight: float) -> tuple[dict[str, dict[str, dict[str, int]]], int]:
+    """``w·O₀`` as integers over one common denominator (parsed once per model and weight)."""
+    initial = json.loads(initial_json)
+    w = fraction(weight)
+    exact = {s: {t: {r: w * fraction(p) for r, p in row.items()} for t, row in tab.items()} for s, tab in initial.items()}
+    scale = 1
+    for tab in exact.values():
+        for row in tab.values():
+            for v in row.values():
+                scale = lcm(scale, v.denominator)
+    scaled = {s: {t: {r: int(v * scale) for r, v in row.items()} for t, row in tab.items()} for s, tab in exact.items()}
+    return scaled, scale
