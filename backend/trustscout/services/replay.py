@@ -5,6 +5,11 @@ building is re-assessed and, where the participant chose, resolved with the reco
 choice.  Each recomputed record is compared field by field (canonical JSON) with what was
 stored, and with the digest stored beside it — the assessment, the outcome and, for a
 learning robot, the building's ``learning_update`` row; the first difference is named.
+
+Every text the participant could read is compared, not only the records the digests cover:
+the texts shown with the report (``shown_texts`` and the joined ``shown_text`` with its
+``word_count``), the on-demand answers (``on_demand``) and the texts after the outcome
+(``after_texts``).  A session is named by its id or by its participant's code.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from trustscout.services.errors import NotFound
 from trustscout.services.missions import assessment_of, outcome_of
 from trustscout.store import repo
 from trustscout.store.database import Database
+from trustscout.store.replay_reads import answers_by_encounter, session_ids_of_code
 from trustscout.store.models import Session
 from trustscout.study.encounter import assess, resolve, shown_after, shown_report
 from trustscout.study.robot_factory import build_mission
@@ -46,14 +52,27 @@ class ReplayResult:
 
 
 def _compare(where: str, recorded: dict[str, Any], replayed: dict[str, Any], stored_digest: str | None,
-             out: list[str]) -> None:
-    for key in replayed:
-        a, b = canonical_json(recorded.get(key)), canonical_json(replayed[key])
+             out: list[str], extra: dict[str, tuple[Any, Any]] | None = None) -> None:
+    """``extra``: (recorded, replayed) pairs compared too but outside the digested record."""
+    pairs = [(key, recorded.get(key), replayed[key]) for key in replayed]
+    pairs += [(key, a, b) for key, (a, b) in (extra or {}).items()]
+    for key, rec, rep in pairs:
+        a, b = canonical_json(rec), canonical_json(rep)
         if a != b:
-            out.append(f"{where}: {key} differs: recorded {a[:200]} but replay gives {b[:200]}")
+            ra, rb = _around_difference(a, b)
+            out.append(f"{where}: {key} differs: recorded {ra} but replay gives {rb}")
             return
     if stored_digest is not None and stored_digest != record_digest(replayed):
         out.append(f"{where}: the stored digest {stored_digest[:12]} does not match the record")
+
+
+def _around_difference(a: str, b: str, width: int = 200) -> tuple[str, str]:
+    """Both texts cut to ``width`` characters around their first difference (an edited
+    sentence at the end of a long text still shows)."""
+    i = next((k for k, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), min(len(a), len(b)))
+    start = max(0, i - width // 4)
+    cut = (lambda t: ("…" if start else "") + t[start:start + width] + ("…" if len(t) > start + width else ""))
+    return cut(a), cut(b)
 
 
 def _compare_update(where: str, stored: Any, replayed: dict[str, Any] | None, out: list[str]) -> None:
@@ -67,6 +86,18 @@ def _compare_update(where: str, stored: Any, replayed: dict[str, Any] | None, ou
     _compare(where, stored.data, replayed, None, out)
 
 
+def resolve_session(db: Database, ref: str) -> int:
+    """A session id (digits) or a participant code (its latest session)."""
+    ref = ref.strip()
+    if ref.isdigit() and len(ref) < 19:
+        return int(ref)
+    with db.read() as s:
+        ids = session_ids_of_code(s, ref)
+    if not ids:
+        raise NotFound(f"no session or participant code {ref[:40]!r}")
+    return ids[-1]
+
+
 def replay_session(db: Database, session_id: int) -> ReplayResult:
     with db.read() as s:
         sess = s.get(Session, session_id)
@@ -77,6 +108,7 @@ def replay_session(db: Database, session_id: int) -> ReplayResult:
         result = ReplayResult(session_id)
         carried: dict[str, Any] | None = None
         updates = repo.learning_updates(s, sess.id)
+        answers = answers_by_encounter(s, sess.id)
         by_run: dict[int, list[Any]] = {}
         for enc in repo.encounters(s, sess.id):
             by_run.setdefault(enc.mission_index, []).append(enc)
@@ -105,8 +137,16 @@ def replay_session(db: Database, session_id: int) -> ReplayResult:
                     return result
                 visited.append(index)
                 a = assess(cfg, setup, robot, mission, index, enc.route_reason)
-                record = assessment_record(setup, a, shown_report(setup, a), built.buildings[index].id)
-                _compare(here, assessment_of(enc), record, enc.assessment_digest, result.differences)
+                shown = shown_report(setup, a)
+                record = assessment_record(setup, a, shown, built.buildings[index].id)
+                texts = {"shown_text": (enc.shown_text, shown.text),
+                         "word_count": (enc.word_count, len(shown.text.split()))}
+                _compare(here, assessment_of(enc), record, enc.assessment_digest, result.differences, texts)
+                if result.differences:
+                    return result
+                for n, (template_id, answer) in enumerate(answers.get(enc.id, [])):
+                    _compare(f"{here} on-demand answer {n + 1}", {template_id: answer},
+                             {template_id: record["on_demand"].get(template_id)}, None, result.differences)
                 if result.differences:
                     return result
                 result.encounters += 1
