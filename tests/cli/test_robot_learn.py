@@ -106,3 +106,16 @@ def test_text_output_shows_the_trajectory(capsys):
     code, out, _ = run(capsys, "--condition", "static_pomdp", "--buildings", "20", "--seed", "1")
     assert code == 0
     assert "after    10 buildings" in out and "robot errors" in out
+
+
+def test_buildings_come_from_the_conditions_missions_unless_prior_is_asked_for(capsys):
+    missions = learn_json(capsys, "--condition", "mf_q", "--buildings", "60", "--seed", "2019")
+    prior = learn_json(capsys, "--condition", "mf_q", "--buildings", "60", "--seed", "2019",
+                       "--buildings-from", "prior")
+    assert missions["buildings_from"] == "missions" and prior["buildings_from"] == "prior"
+    # four missions of 15 with 3 armed and 1 NBC each: 12 armed and 4 NBC buildings
+    visits = sum(missions["visits"].values())
+    assert visits == 60
+    with pytest.raises(SystemExit) as exc:
+        run(capsys, "--condition", "mf_q", "--buildings", "5", "--seed", "1", "--buildings-from", "town")
+    assert exc.value.code == 2 and "invalid choice: 'town'" in capsys.readouterr().err

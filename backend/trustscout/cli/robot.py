@@ -10,7 +10,7 @@ from trustscout.domain.robot import Robot
 from trustscout.domain.types import DomainError
 from trustscout.study.conditions import UnknownCondition, find_cell
 from trustscout.study.config import load_file
-from trustscout.study.learning_run import TEAMMATES, learning_run
+from trustscout.study.learning_run import SOURCES, TEAMMATES, learning_run
 from trustscout.study.robot_factory import robot_setup
 
 
@@ -26,11 +26,16 @@ def register(sub: Any) -> None:
     a.add_argument("--json", action="store_true")
     a.set_defaults(func=assess)
 
-    learn = rs.add_parser("learn", help="Run the robot through N buildings of its true world.")
+    learn = rs.add_parser("learn", help="Run the robot through N buildings: its condition's missions, repeated.")
     learn.add_argument("--config", required=True)
     learn.add_argument("--condition", required=True)
     learn.add_argument("--buildings", type=int, required=True, help="How many buildings (>= 1).")
-    learn.add_argument("--seed", type=int, required=True, help="World seed: which buildings.")
+    learn.add_argument("--seed", type=int, required=True,
+                       help="World seed: which buildings (with the study's world_seed, the first "
+                            "round of missions is exactly what participants meet).")
+    learn.add_argument("--buildings-from", choices=SOURCES, default="missions",
+                       help="missions (default): the condition's real missions, repeated; "
+                            "prior: threats drawn from the prior, one building at a time.")
     learn.add_argument("--robot-seed", type=int, help="The robot's own stream (default: --seed).")
     learn.add_argument("--teammate", choices=TEAMMATES, default="follow")
     learn.add_argument("--every", type=int, default=10, help="Trajectory entry every K buildings.")
@@ -92,13 +97,13 @@ def learn_cmd(args: argparse.Namespace) -> int:
     out = learning_run(
         cfg, setup, cell.id, buildings=args.buildings, seed=args.seed,
         robot_seed=args.seed if args.robot_seed is None else args.robot_seed,
-        teammate=args.teammate, every=args.every,
+        teammate=args.teammate, every=args.every, buildings_from=args.buildings_from,
     )
     if args.json:
         emit_json(out)
         return 0
     print(f"condition {out['condition']}: learning {out['learning']}, carry-over {out['carry_over']}, "
-          f"{out['buildings']} buildings, teammate {out['teammate']}, {out['errors']} robot errors")
+          f"{out['buildings']} buildings from {out['buildings_from']}, teammate {out['teammate']}, {out['errors']} robot errors")
     for row in out["trajectory"]:
         print(f"  after {row['step']:>5} buildings: {row['errors_in_window']:>3} errors in the last "
               f"{args.every}, models matching the policy: {row['matches']['count']}")

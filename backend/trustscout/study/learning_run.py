@@ -1,11 +1,22 @@
-"""A learning run: a condition's robot through N buildings drawn from its true world.
+"""A learning run: a condition's robot through N buildings of its true world.
 
-Building i's threat (from the prior) and readings (from the condition's **true** sensor
-model) come from the world stream keyed by ``(seed, 20000, i)``; a random teammate's
-choice from ``(seed, 30000, i)``.  The robot draws only on its own stream (``robot_seed``),
-so changing the robot seed never changes the buildings.  With ``carry_over: fresh`` the
-robot is replaced by a fresh one every mission length (the first real mission's number of
-buildings), as in the 2016 study; with ``across_missions`` one robot learns throughout.
+Where the buildings come from (``buildings_from``):
+
+* ``missions`` (default): the condition's own real missions, in the config's visit order,
+  repeated in rounds until N buildings are played — what participants meet (the 2016
+  design: 3 armed and 1 NBC building of 15).  Round r builds the missions with world seed
+  ``seed`` for r = 0 and a seed drawn from ``(seed, 40000, r)`` after, so generated
+  missions keep their threat counts and error schedule but get fresh places, threats'
+  order and readings each round; scripted missions repeat exactly.  With ``seed`` equal
+  to the study's ``world_seed`` the first round is exactly the participants' missions.
+* ``prior``: building i's threat from the prior and readings from the condition's **true**
+  sensor model, from the world stream keyed by ``(seed, 20000, i)``.
+
+A random teammate's choice comes from ``(seed, 30000, i)``.  The robot draws only on its own
+stream (``robot_seed``), so changing the robot seed never changes the buildings.  With
+``carry_over: fresh`` the robot is replaced by a fresh one at every mission (for ``prior``:
+every mission length, the first real mission's number of buildings), as in the 2016 study;
+with ``across_missions`` one robot learns throughout.  The practice mission is never played.
 """
 
 from __future__ import annotations
@@ -25,9 +36,11 @@ from trustscout.domain.threats import ThreatSpace
 from trustscout.domain.types import GEAR, NO_GEAR, Action, ThreatId, combo_key
 from trustscout.domain.world import sample_readings, world_rng
 from trustscout.study.config.schema import StudyConfig
-from trustscout.study.robot_factory import RobotSetup, build_mission
+from trustscout.study.encounter import visit_order
+from trustscout.study.robot_factory import RobotSetup, build_mission, readings_for
 
 TEAMMATES = ("follow", "ignore", "random")
+SOURCES = ("missions", "prior")
 
 
 @dataclass(frozen=True)
@@ -35,6 +48,34 @@ class DrawnBuilding:
     index: int
     threat: ThreatId
     readings: dict[str, str]
+    #: ``missions``: the round and the mission the building belongs to, and its name.
+    mission: str | None = None
+    name: str | None = None
+    first_of_mission: bool = False
+
+
+def round_seed(seed: int, r: int) -> int:
+    """The world seed of round ``r`` of a missions run (``seed`` itself for round 0)."""
+    return seed if r == 0 else int(world_rng(seed, 40_000, r).integers(0, 2**31))
+
+
+def mission_buildings(cfg: StudyConfig, setup: RobotSetup, n: int, seed: int) -> Iterator[DrawnBuilding]:
+    """``n`` buildings of the condition's real missions, repeated in rounds (module docstring)."""
+    if not cfg.missions:
+        raise ValueError("the config has no real missions to play")
+    i = r = 0
+    while True:
+        world = cfg.model_copy(update={"world_seed": round_seed(seed, r)})
+        for mission in world.missions:
+            built = build_mission(world, mission)
+            for k, index in enumerate(visit_order(world, mission)):
+                if i == n:
+                    return
+                b = built.buildings[index]
+                yield DrawnBuilding(i, b.threat, readings_for(world, setup, mission, index),
+                                    f"{mission.id} (round {r + 1})", b.name, k == 0)
+                i += 1
+        r += 1
 
 
 def draw_buildings(threats: ThreatSpace, true_model: ObservationModel, n: int, seed: int) -> Iterator[DrawnBuilding]:
@@ -117,18 +158,25 @@ def learning_run(
     robot_seed: int,
     teammate: str = "follow",
     every: int = 10,
+    buildings_from: str = "missions",
 ) -> dict[str, Any]:
+    if buildings_from not in SOURCES:
+        raise ValueError(f"buildings_from must be one of {SOURCES}, got {buildings_from!r}")
     mission_length = len(build_mission(cfg, cfg.missions[0]).buildings)
     robot = Robot.fresh(setup.spec, robot_seed)
     trajectory = []
     errors = window_errors = resets = 0
     explanations: dict[str, str] = {}
-    drawn = list(draw_buildings(setup.spec.threats, setup.true_model, buildings, seed))
+    if buildings_from == "missions":
+        drawn = list(mission_buildings(cfg, setup, buildings, seed))
+    else:
+        drawn = list(draw_buildings(setup.spec.threats, setup.true_model, buildings, seed))
     for b in drawn:
-        if cfg.carry_over == "fresh" and b.index > 0 and b.index % mission_length == 0:
+        new_mission = b.first_of_mission if buildings_from == "missions" else b.index % mission_length == 0
+        if cfg.carry_over == "fresh" and b.index > 0 and new_mission:
             robot = Robot.fresh(setup.spec, robot_seed)
             resets += 1
-        a = robot.assess(b.readings, f"building {b.index + 1}")
+        a = robot.assess(b.readings, b.name or f"building {b.index + 1}")
         report = robot.report_outcome(a, b.threat, teammate_action(teammate, a.recommendation, seed, b.index))
         if not report.robot_correct:
             errors += 1
@@ -146,6 +194,7 @@ def learning_run(
         "mission_length": mission_length,
         "resets": resets,
         "buildings": buildings,
+        "buildings_from": buildings_from,
         "seed": seed,
         "robot_seed": robot_seed,
         "teammate": teammate,
