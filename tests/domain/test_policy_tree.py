@@ -61,3 +61,56 @@ def test_impossible_combinations_are_marked_not_guessed():
     policy, *_ = Robot.fresh(s, 0).policy()
     for key, rec in policy.items():
         assert (rec is None) == (parse_combo_key(key)["camera"] == "true")
+
+
+# -- the policy_readings text reads back as the policy (issue 12, item 3) -----------------------
+
+from trustscout.domain.explanation.render import Explainer  # noqa: E402
+from trustscout.domain.explanation.templates import POMDP_TEMPLATES  # noqa: E402
+from trustscout.domain.policy_tree import describe  # noqa: E402
+from trustscout.domain.sensors import Sensor  # noqa: E402
+
+from tests.domain.policy_text import parse  # noqa: E402
+
+EXPLAINER = Explainer({"policy_readings": POMDP_TEMPLATES["policy_readings"]})
+# The shipped rl_transparency phrases: one of them holds "or" and commas itself.
+RL_SENSORS = (
+    Sensor("camera", "camera", ("true", "false"), ("armed",), ("true",), "false",
+           {"true": "my camera detects armed people", "false": "my camera detects no one armed"}),
+    Sensor("microphone", "microphone", ("nobody", "friendly", "suspicious"), ("armed",), ("suspicious",),
+           "nobody", {"nobody": "my microphone hears no one talking",
+                      "friendly": "my microphone hears a friendly conversation",
+                      "suspicious": "my microphone hears a suspicious conversation"}),
+    Sensor("nbc", "NBC sensor", ("true", "false"), ("nbc",), ("true",), "false",
+           {"true": "my NBC sensor detects a nuclear, biological or chemical hazard",
+            "false": "my NBC sensor detects no nuclear, biological or chemical hazard"}),
+)
+
+
+def policy_text(policy, sensors) -> str:
+    tree = build_tree(policy, sensors)
+    phrases = {s.id: {r: s.phrase(r) for r in s.readings} for s in sensors}
+    action, clauses = describe(tree, sensors, phrases, policy)
+    return EXPLAINER.render("policy_readings", {"policy": {"action": action, "clauses": clauses}})
+
+
+@given(st.lists(st.sampled_from(["gear", "no_gear", None]), min_size=len(KEYS), max_size=len(KEYS)),
+       st.sampled_from([SENSORS, RL_SENSORS]))
+def test_the_policy_text_parses_back_to_the_policy_on_every_possible_combination(actions, sensors):
+    policy = dict(zip(KEYS, actions, strict=True))
+    if all(a is None for a in actions):
+        return
+    stated = parse(policy_text(policy, sensors), sensors)
+    for key, action in policy.items():
+        if action is not None:
+            assert stated[key] == action, (key, policy_text(policy, sensors))
+
+
+def test_the_issue_policy_reads_one_way_only():
+    # no gear exactly when: camera silent, microphone quiet or friendly, NBC sensor silent
+    policy = {k: ("no_gear" if parse_combo_key(k)["camera"] == "false"
+                  and parse_combo_key(k)["microphone"] != "suspicious"
+                  and parse_combo_key(k)["nbc"] == "false" else "gear") for k in KEYS}
+    text = policy_text(policy, RL_SENSORS)
+    assert parse(text, RL_SENSORS) == policy
+    assert "either my microphone hears no one talking or my microphone hears a friendly conversation, and" in text

@@ -5,6 +5,16 @@ model gives the combination zero probability (marked, never guessed).  The tree 
 smallest (fewest leaves) one found by trying every sensor at every node; readings that
 lead to identical subtrees are grouped (``microphone ∈ {nobody, friendly}``), and
 don't-care combinations are absorbed into whichever sibling keeps the tree smallest.
+
+The rules read back unambiguously (the ``policy_readings`` template puts one rule per
+sentence): a rule's conditions are joined by ``", and "`` and a condition that allows
+several readings of one sensor is an ``"either … or …"`` group, so
+
+    my camera detects no one armed, and either my microphone hears no one talking or my
+    microphone hears a friendly conversation, and my NBC sensor detects no … hazard
+
+has one reading only (``and`` never hides inside an ``or`` group, nor ``or`` between
+conditions).
 """
 
 from __future__ import annotations
@@ -155,6 +165,10 @@ def describe(
         parts = []
         for sensor_id, group in path:
             names = [phrases[sensor_id][r] for r in group if r in by_id[sensor_id].readings]
-            parts.append(" or ".join(names))
-        clauses.append(" and ".join(parts))
+            parts.append(names[0] if len(names) == 1 else "either " + " or ".join(names))
+        clauses.append(CONDITION_JOIN.join(parts))
     return action, clauses
+
+
+#: Between the conditions of one rule (see the module docstring).
+CONDITION_JOIN = ", and "

@@ -55,14 +55,17 @@ POMDP_TEMPLATES: Final[dict[str, str]] = {
         "{% else %}I recommend protective gear when I believe there is at most a "
         "{{ threshold }}% chance of a threat.{% endif %}"
     ),
+    # One rule per sentence; inside a rule, conditions are joined by ", and " and a sensor
+    # allowed several readings is an "either … or …" group (``policy_tree.describe``).
     "policy_readings": (
-        "{% if not policy.clauses %}I recommend "
-        "{{ 'protective gear' if policy.action == 'gear' else 'going in without protective gear' }}"
-        " whatever my sensors read."
-        "{% else %}I recommend "
-        "{{ 'protective gear' if policy.action == 'gear' else 'going in without protective gear' }}"
-        " whenever {{ policy.clauses | join(', or whenever ') }}; otherwise I recommend "
-        "{{ 'going in without it' if policy.action == 'gear' else 'wearing it' }}.{% endif %}"
+        "{% set act = 'protective gear' if policy.action == 'gear' else 'going in without protective gear' %}"
+        "{% set rest = 'going in without it' if policy.action == 'gear' else 'wearing it' %}"
+        "{% if not policy.clauses %}I recommend {{ act }} whatever my sensors read."
+        "{% elif policy.clauses | length == 1 %}I recommend {{ act }} only when "
+        "{{ policy.clauses[0] }}. In every other case I recommend {{ rest }}."
+        "{% else %}I recommend {{ act }} in {{ policy.clauses | length }} cases. "
+        "{% for c in policy.clauses %}Case {{ loop.index }}: when {{ c }}. {% endfor %}"
+        "In every other case I recommend {{ rest }}.{% endif %}"
     ),
     "acknowledgement": (
         "It seems that my assessment of the {{ outcome.building }} was wrong."
