@@ -136,7 +136,9 @@ learning:
       # Never give deliberately other advice to a participant.
       exploration: 0.0
     matching:
-      choose: closest_to_prior
+      # Speak from the initial model until the advice changes, then from the model most
+      # likely given what the robot has seen (calibrated against its own counts).
+      choose: calibrated
       # Candidate models for the POMDP explanations of the model-free robot: the camera's and
       # the microphone's rates on tenths, the NBC sensor's on fifths (5.3 × 10^5 models;
       # the 3-valued microphone keeps its nobody : friendly split).

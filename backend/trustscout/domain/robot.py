@@ -225,10 +225,13 @@ class Robot:
             self._policy_cache = (dict(shared[0]), shared[1], shared[2], list(shared[3]))
         return self._policy_cache
 
-    def matched(self) -> Matched:
-        """Policy matching of the current policy on the condition's grid (cached per state)."""
+    def matched(self, key: str | None = None) -> Matched:
+        """Policy matching of the current policy (cached per state), for the texts at the
+        reading combination ``key`` (None: the robot's overall account)."""
+        if key is not None:
+            return match_policy(self.spec, self.policy()[0], self._state["learning"], self.reward, key)
         if self._matched is None:
-            self._matched = match_policy(self.spec, self.policy()[0], self._state["learning"])
+            self._matched = match_policy(self.spec, self.policy()[0], self._state["learning"], self.reward)
         return self._matched
 
     def communicated_model(self) -> ObservationModel:
@@ -248,11 +251,11 @@ class Robot:
         state_digest = self.digest()
         key = combo_key(clean, self.model.order)
         mode = self.spec.mode
-        reasoning, reliability = self.model, self._reliability
-        if mode == MODEL_FREE:
-            m = self.matched()
-            reasoning, reliability = m.model, m.reliability
-        post = posterior(self.spec.threats.prior, reasoning, clean)
+        reasoning, reliability, prior = self.model, self._reliability, self.spec.threats.prior
+        matched = self.matched(key) if mode == MODEL_FREE else None
+        if matched is not None:
+            reasoning, reliability, prior = matched.model, matched.reliability, matched.prior
+        post = posterior(prior, reasoning, clean)
         decision = decide(self.reward, post.belief)
         if mode == MODEL_FREE:
             values = dict(self._state["learning"]["q"][key])
@@ -289,7 +292,7 @@ class Robot:
                 start_policy=_start_policy(self.spec) if mode == MODEL_FREE else {},
                 reliability=self._reliability,
                 start_reliability=_start_reliability(self.spec),
-                matched=self.matched() if mode == MODEL_FREE else None,
+                matched=matched,
                 base=context,
             )
         )

@@ -67,7 +67,7 @@ def test_data_counts_are_the_experience():
 
 def test_matched_model_states_the_match_count_and_the_chosen_models_rates():
     robot, _ = trained("model_free", n=40)
-    m = robot.matched().matches
+    m = robot.matched(KEY).matches  # the texts at a building read the choice made for its readings
     text = robot.assess(READ, "Bank").explanations["matched_model"]
     numbers = [int(x) for x in NUM.findall(text)]
     assert numbers[:2] == [m.count, m.total]
@@ -79,10 +79,10 @@ def test_matched_model_states_the_match_count_and_the_chosen_models_rates():
 
 def test_the_model_free_s_text_reads_the_matched_model():
     robot, _ = trained("model_free", n=40)
-    model = robot.matched().model
+    matched = robot.matched(KEY)
     from trustscout.domain.belief import posterior
 
-    post = posterior(robot.spec.threats.prior, model, READ)
+    post = posterior(matched.prior, matched.model, READ)
     a = robot.assess(READ, "Bank")
     expected = frac_percent(post.belief["none"] if a.recommendation == "no_gear" else 1 - post.belief["none"])
     assert a.explanations["S"].startswith(f"I am {expected}% confident")

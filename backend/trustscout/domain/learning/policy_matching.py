@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from trustscout.domain.learning.choice import Score, most_likely_member
 from trustscout.domain.learning.exact import INT64_LIMIT, common_denominator, scaled_weights
 from trustscout.domain.learning.grid import MatchingProblem, SensorShape, as_mapping
 from trustscout.domain.types import DomainError, Reading, SensorId
@@ -37,7 +38,10 @@ from trustscout.domain.types import DomainError, Reading, SensorId
 IntArray = npt.NDArray[np.int64]
 CLOSEST_TO_PRIOR = "closest_to_prior"
 MOST_LIKELY = "most_likely"
-CHOICE_RULES = (CLOSEST_TO_PRIOR, MOST_LIKELY)
+#: The initial model while the policy is unchanged, else the experience model, else the
+#: most likely grid match (``choice.py``); the grid part of a query is ``most_likely``.
+CALIBRATED = "calibrated"
+CHOICE_RULES = (CALIBRATED, CLOSEST_TO_PRIOR, MOST_LIKELY)
 
 
 @dataclass(frozen=True)
@@ -170,13 +174,15 @@ class CodeTable:
         g = int(self.gid[index])
         return int(self.codes[g]), int(self.masks[g])
 
-    def query(self, target: int, rule: str = CLOSEST_TO_PRIOR, scores: Sequence[Sequence[float]] | None = None) -> Matches:
+    def query(self, target: int, rule: str = CLOSEST_TO_PRIOR, scores: Sequence[Sequence[Score]] | None = None) -> Matches:
         """Candidates whose policy equals ``target`` (bit k = gear at ``combos[k]``).
 
         ``closest_to_prior`` picks the match nearest the initial model (sum of absolute
         rate differences; ties → first in layout order) and is a lookup over the groups.
-        ``most_likely`` maximises ``Σ_p scores[p][value]`` (the experience data's
-        log-likelihood, separable by parameter) over the matched candidates: one pass.
+        ``most_likely`` (and the grid part of ``calibrated``) takes the matched candidate
+        with the best ``Σ_p scores[p][value]`` (``choice.parameter_scores``: readings seen
+        but called impossible, then the counts' log-likelihood, then the distance to the
+        initial model — separable by parameter), by a best-first walk over the grid.
         """
         if rule == CLOSEST_TO_PRIOR:
             hit = self._queries.get((target, rule))
@@ -197,27 +203,16 @@ class CodeTable:
             ranges.append((param.values[int(seen[0])], param.values[int(seen[-1])]))
         if rule == CLOSEST_TO_PRIOR:
             chosen = int(self.nearest[ok].min() & ((1 << _SHIFT) - 1))
-        elif rule == MOST_LIKELY:
+        elif rule in (MOST_LIKELY, CALIBRATED):
             if scores is None:
-                raise DomainError("the most_likely rule needs the experience data's scores")
-            chosen = self._most_likely(ok, scores)
+                raise DomainError(f"the {rule} rule needs the experience data's scores")
+            chosen = most_likely_member(self.shape, self.layout, self.gid, ok, scores)
         else:
             raise DomainError(f"unknown choice rule {rule!r}; use one of {CHOICE_RULES}")
         result = Matches(self, target, rule, count, exact, disagreements, self.values_of(chosen), tuple(ranges), ok)
         if rule == CLOSEST_TO_PRIOR:
             self._queries[(target, rule)] = result
         return result
-
-    def _most_likely(self, ok: npt.NDArray[np.bool_], scores: Sequence[Sequence[float]]) -> int:
-        total = np.zeros(self.shape, dtype=np.float64)
-        for axis, p in enumerate(self.layout):
-            view = [1] * len(self.shape)
-            view[axis] = self.shape[axis]
-            total = total + np.asarray(scores[p], dtype=np.float64).reshape(view)
-        flat = total.ravel()
-        member = ok.take(self.gid)
-        masked = np.where(member, flat, -np.inf)
-        return int(np.argmax(masked))
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from trustscout.domain.learning.grid import GridParameter
-from trustscout.domain.learning.policy_matching import CLOSEST_TO_PRIOR
+from trustscout.domain.learning.policy_matching import CALIBRATED
 from trustscout.domain.sensors import ObservationModel
 
 NONE = "none"
@@ -52,7 +52,7 @@ class ModelFreeSpec:
 @dataclass(frozen=True)
 class MatchingSpec:
     parameters: tuple[GridParameter, ...] = ()  # empty: every sensor's two rates on tenths
-    choose: str = CLOSEST_TO_PRIOR
+    choose: str = CALIBRATED
 
 
 @dataclass(frozen=True)

@@ -54,7 +54,7 @@ class GridParameterCfg(Frozen):
 
 
 class MatchingCfg(Frozen):
-    choose: Literal["closest_to_prior", "most_likely"] = "closest_to_prior"
+    choose: Literal["calibrated", "closest_to_prior", "most_likely"] = "calibrated"
     parameters: list[GridParameterCfg] = Field(
         default_factory=list,
         description="Sensor rates that vary across candidate models (default: every sensor's "
