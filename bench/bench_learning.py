@@ -73,6 +73,27 @@ def bench_mode(cfg, mode: str) -> None:  # type: ignore[no-untyped-def]
           f"learning): {summary(repeat(building, 1000))}")
 
 
+def bench_choice(cfg) -> None:  # type: ignore[no-untyped-def]
+    """The calibrated choice of a model-free robot that has met 500 buildings (memo cleared)."""
+    from trustscout.domain.learning import matcher
+    from trustscout.study.learning_run import draw_buildings
+
+    setup = robot_setup(cfg, {"learning": "model_free", "explanation": "none"})
+    robot = Robot.fresh(setup.spec, 0)
+    for b in draw_buildings(setup.spec.threats, setup.true_model, 500, 1):
+        a = robot.assess(b.readings, "x")
+        robot.report_outcome(a, b.threat, a.recommendation)
+    per = matcher._per_spec(setup.spec)
+    key = ",".join(f"{k}={v}" for k, v in READ.items())
+
+    def choice() -> None:
+        per.chosen.clear()
+        robot.matched(key)
+
+    print(f"model_free matched-model choice (calibrated, {robot.matched(key).source} model, cold): "
+          f"{summary(repeat(choice, 1000))}")
+
+
 def main() -> None:
     problem, combos, keys = binary_problem()
     precompute(problem, combos, keys)  # warm numpy
@@ -94,9 +115,28 @@ def main() -> None:
 
     print(f"policy matching query (cold, all 256 policies in turn): {summary(repeat(query, 2560))}")
 
+    # The grid part of the calibrated / most_likely rules: a best-first walk (scores from
+    # counts of 200 buildings, every 8th policy, cold).
+    from trustscout.domain.learning.choice import parameter_scores
+
+    data = {"visits": {}, "threats": {}}
+    for k in range(200):
+        key = ",".join(f"{s.id}={s.readings[(k >> j) % len(s.readings)]}" for j, s in enumerate(problem.sensors))
+        data["threats"].setdefault(key, {})
+        t = ("none", "armed", "nbc")[k % 5 % 3]
+        data["threats"][key][t] = data["threats"][key].get(t, 0) + 1
+    scores = parameter_scores(problem, data)
+
+    def likely() -> None:
+        table.query(targets[i[0] % 32 * 8], "most_likely", scores)
+        i[0] += 1
+
+    print(f"policy matching query, most likely grid match (best-first walk): {summary(repeat(likely, 320))}")
+
     cfg = load_file(RL)
     for mode in ("model_free", "model_based"):
         bench_mode(cfg, mode)
+    bench_choice(cfg)
     print(f"machine: {machine()}")
 
 

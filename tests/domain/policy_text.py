@@ -36,15 +36,12 @@ def _phrases(sensors: Sequence) -> dict[str, tuple[str, str]]:  # type: ignore[t
 
 def _group(text: str, phrases: Mapping[str, tuple[str, str]]) -> list[list[tuple[str, str]]]:
     """Every way ``text`` splits into known phrases joined by " or "."""
-    if text in phrases:
-        yield_ = [[phrases[text]]]
-    else:
-        yield_ = []
+    ways = [[phrases[text]]] if text in phrases else []
     for p, sr in phrases.items():
         if text.startswith(p + " or "):
             for rest in _group(text[len(p) + 4:], phrases):
-                yield_.append([sr, *rest])
-    return yield_
+                ways.append([sr, *rest])
+    return ways
 
 
 def _condition(text: str, phrases: Mapping[str, tuple[str, str]]) -> tuple[str, frozenset[str]]:

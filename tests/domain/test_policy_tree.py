@@ -65,12 +65,12 @@ def test_impossible_combinations_are_marked_not_guessed():
 
 # -- the policy_readings text reads back as the policy (issue 12, item 3) -----------------------
 
+from tests.domain.policy_text import parse  # noqa: E402
+
 from trustscout.domain.explanation.render import Explainer  # noqa: E402
 from trustscout.domain.explanation.templates import POMDP_TEMPLATES  # noqa: E402
 from trustscout.domain.policy_tree import describe  # noqa: E402
 from trustscout.domain.sensors import Sensor  # noqa: E402
-
-from tests.domain.policy_text import parse  # noqa: E402
 
 EXPLAINER = Explainer({"policy_readings": POMDP_TEMPLATES["policy_readings"]})
 # The shipped rl_transparency phrases: one of them holds "or" and commas itself.

@@ -25,8 +25,8 @@ from trustscout.services.errors import NotFound
 from trustscout.services.missions import assessment_of, outcome_of
 from trustscout.store import repo
 from trustscout.store.database import Database
-from trustscout.store.replay_reads import answers_by_encounter, session_ids_of_code
 from trustscout.store.models import Session
+from trustscout.store.replay_reads import answers_by_encounter, session_ids_of_code
 from trustscout.study.encounter import assess, resolve, shown_after, shown_report
 from trustscout.study.robot_factory import build_mission
 from trustscout.study.runs import (
@@ -71,7 +71,10 @@ def _around_difference(a: str, b: str, width: int = 200) -> tuple[str, str]:
     sentence at the end of a long text still shows)."""
     i = next((k for k, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), min(len(a), len(b)))
     start = max(0, i - width // 4)
-    cut = (lambda t: ("…" if start else "") + t[start:start + width] + ("…" if len(t) > start + width else ""))
+
+    def cut(t: str) -> str:
+        return ("…" if start else "") + t[start:start + width] + ("…" if len(t) > start + width else "")
+
     return cut(a), cut(b)
 
 

@@ -122,9 +122,15 @@ def q_table(robot: Robot) -> dict[str, dict[str, float]]:
 
 
 def matches_json(robot: Robot) -> dict[str, Any]:
-    m = robot.matched().matches
+    matched = robot.matched()
+    m = matched.matches
     names = [p.name for p in m.table.problem.parameters]
     return {
+        #: Which step of the choice gave the model the texts read (``choice.py``), the
+        #: initial model's weight for ``experience``, and the threat prior read with it.
+        "source": matched.source,
+        "weight": matched.weight,
+        "prior": dict(matched.prior),
         "count": m.count,
         "total": m.total,
         "exact": m.exact,

@@ -8,14 +8,18 @@ numbers a participant reads.  The ``calibrated`` rule (the default) takes, in th
    policy of that model (the Q table was initialised from it, so it matches exactly): before
    learning has changed its advice the robot says what a robot that does not learn says;
 2. **the experience model**: the POMDP most likely given what the robot has seen, the prior
-   and each sensor's rows estimated from the counts, the initial model worth ``PSEUDO``
-   buildings (so no rate is 0 or 1 that the initial model did not make so)::
+   and each sensor's rows estimated from the counts, the initial model worth w buildings
+   (so no rate is 0 or 1 that the initial model did not make so)::
 
-       prior(t)    = (PSEUDO·prior₀(t) + N(t)) / (PSEUDO + N)
-       O_s(r | t)  = (PSEUDO·O₀_s(r | t) + n_s(t, r)) / (PSEUDO + n_s(t))
+       prior(t)    = (w·prior₀(t) + N(t)) / (w + N)
+       O_s(r | t)  = (w·O₀_s(r | t) + n_s(t, r)) / (w + n_s(t))
 
-   — if its optimal policy is the learned policy on every reading combination.  Its
-   posterior for a combination then converges to how often there was a threat there;
+   with the smallest w of ``WEIGHTS`` whose optimal policy is the learned policy on every
+   combination the robot has met and on the one it is looking at (the Q values lag the
+   counts — their initial values are worth ``prior_weight`` targets — so near the
+   threshold a little more weight on the initial model may be needed to advise as the
+   robot does).  Its posterior for a combination then converges to how often there was a
+   threat there;
 3. otherwise **the most likely grid match** (with the robot's prior): among the candidates
    that match, the fewest readings it calls impossible although the robot saw them (or the
    initial model thought them possible), then the highest log-likelihood of the counts,
@@ -40,16 +44,19 @@ import numpy.typing as npt
 from trustscout.domain.learning import experience
 from trustscout.domain.learning.grid import MatchingProblem
 
-#: Weight of the initial model and prior, in buildings, in the experience estimates.
+#: Weight of the initial model and prior, in buildings, in the experience estimates, and
+#: the heavier weights tried in turn when the lightest does not advise as the robot does.
 PSEUDO = 1.0
+WEIGHTS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0)
 #: Grid points visited by the best-first walk before the full pass takes over.
-WALK_LIMIT = 4096
+WALK_LIMIT = 256
 
 Score = tuple[int, float, int]  # (impossible readings seen, −log-likelihood, distance)
 
 
-def pseudo_counts(problem: MatchingProblem, data: Mapping[str, Any] | None) -> dict[str, dict[str, dict[str, float]]]:
-    """``n_s(t, r) + PSEUDO·O₀_s(r | t)`` per sensor, threat and reading."""
+def pseudo_counts(problem: MatchingProblem, data: Mapping[str, Any] | None,
+                  weight: float = PSEUDO) -> dict[str, dict[str, dict[str, float]]]:
+    """``n_s(t, r) + weight·O₀_s(r | t)`` per sensor, threat and reading."""
     seen = experience.sensor_counts(data) if data else {}
     out: dict[str, dict[str, dict[str, float]]] = {}
     for s in problem.sensors:
@@ -57,7 +64,7 @@ def pseudo_counts(problem: MatchingProblem, data: Mapping[str, Any] | None) -> d
         for t in problem.threats:
             base = problem.base_row(s.id, t)
             row = seen.get(s.id, {}).get(t, {})
-            out[s.id][t] = {r: float(row.get(r, 0)) + PSEUDO * float(base[r]) for r in s.readings}
+            out[s.id][t] = {r: float(row.get(r, 0)) + weight * float(base[r]) for r in s.readings}
     return out
 
 
@@ -137,14 +144,14 @@ def _by(vals: Sequence[Score]) -> Any:
 
 def _full_pass(shape: Sequence[int], layout: Sequence[int], member: npt.NDArray[np.bool_],
                scores: Sequence[Sequence[Score]]) -> int:
-    totals = []
-    for field in range(3):
-        total = np.zeros(tuple(shape), dtype=np.float64)
-        for axis, p in enumerate(layout):
-            view = [1] * len(shape)
-            view[axis] = shape[axis]
-            total = total + np.array([s[field] for s in scores[p]], dtype=np.float64).reshape(view)
-        totals.append(total.ravel())
+    """The same choice over the members only (the walk is long when they are few)."""
     candidates = np.flatnonzero(member)
-    rank = np.lexsort((candidates, totals[2][candidates], totals[1][candidates], totals[0][candidates]))
-    return int(candidates[rank[0]])
+    coords = np.unravel_index(candidates, tuple(shape))
+    keep = np.ones(len(candidates), dtype=bool)
+    for field in range(3):  # lexicographic: filter to the best of each field in turn
+        total = np.zeros(len(candidates), dtype=np.float64)
+        for axis, p in enumerate(layout):
+            total = total + np.array([s[field] for s in scores[p]], dtype=np.float64)[coords[axis]]
+        best = total[keep].min()
+        keep &= total == best
+    return int(candidates[np.flatnonzero(keep)[0]])

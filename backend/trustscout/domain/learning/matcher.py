@@ -15,11 +15,10 @@ from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
 
-from trustscout.domain.belief import posterior
 from trustscout.domain.canonical import canonical_json
-from trustscout.domain.decision import decide
+from trustscout.domain.decision import choose
 from trustscout.domain.explanation.context import sensor_reliability
-from trustscout.domain.learning.choice import PSEUDO, parameter_scores, pseudo_counts
+from trustscout.domain.learning.choice import PSEUDO, WEIGHTS, parameter_scores, pseudo_counts
 from trustscout.domain.learning.grid import MatchingProblem, default_parameters, problem_for
 from trustscout.domain.learning.policy_matching import (
     CALIBRATED,
@@ -29,9 +28,9 @@ from trustscout.domain.learning.policy_matching import (
     Matches,
     code_table,
 )
-from trustscout.domain.reward import RewardModel
+from trustscout.domain.reward import RewardModel, dot
 from trustscout.domain.sensors import ObservationModel
-from trustscout.domain.types import GEAR, Action, combo_key
+from trustscout.domain.types import ACTIONS, GEAR, Action, combo_key
 
 
 @dataclass(frozen=True)
@@ -44,6 +43,8 @@ class Matched:
     prior: Mapping[str, float] = field(default_factory=dict)
     #: ``initial`` | ``experience`` | ``grid``: which step of the choice gave ``model``.
     source: str = "grid"
+    #: ``experience``: the weight, in buildings, the initial model needed (``choice.WEIGHTS``).
+    weight: float | None = None
 
 
 @dataclass
@@ -141,12 +142,14 @@ def _initial_or_experience(spec: Any, per: _PerSpec, policy: Mapping[str, Action
         assert per.start_reliability is not None
         chosen = replace(m, rule=CLOSEST_TO_PRIOR, chosen=per.problem.prior_values())
         return Matched(chosen, spec.believed, per.start_reliability, dict(spec.threats.prior), "initial")
-    model, prior = experience_model(spec, per.problem, data)
     met = set((data or {}).get("visits", {})) | ({key} if key is not None else set())
-    if not _same({k: a for k, a in policy.items() if k in met}, model_policy(model, prior, reward)):
-        return None
-    chosen = replace(m, rule=MOST_LIKELY, chosen=rates_of(per.problem, model))
-    return Matched(chosen, model, sensor_reliability(model, spec.threats), prior, "experience")
+    learned = {k: a for k, a in policy.items() if k in met}
+    for weight in WEIGHTS:
+        model, prior = experience_model(spec, per.problem, data, weight)
+        if _same(learned, model_policy(model, prior, reward)):
+            chosen = replace(m, rule=MOST_LIKELY, chosen=rates_of(per.problem, model))
+            return Matched(chosen, model, sensor_reliability(model, spec.threats), prior, "experience", weight)
+    return None
 
 
 def _same(learned: Mapping[str, Action | None], other: Mapping[str, Action | None]) -> bool:
@@ -155,16 +158,26 @@ def _same(learned: Mapping[str, Action | None], other: Mapping[str, Action | Non
 
 
 def model_policy(model: ObservationModel, prior: Mapping[str, float], reward: RewardModel) -> dict[str, Action | None]:
+    """The optimal policy of (prior, model): ``decide``'s argmax and tie rule, without the
+    per-component values the texts need (this runs for every candidate weight)."""
+    alpha = reward.alpha(model.threats)
     out: dict[str, Action | None] = {}
     for combo in model.combinations():
-        post = posterior(prior, model, combo)
-        out[combo_key(combo, model.order)] = None if post.impossible else decide(reward, post.belief).recommendation
+        joint = {t: prior[t] * model.likelihood(combo, t) for t in model.threats}
+        evidence = sum(joint.values())
+        key = combo_key(combo, model.order)
+        if evidence == 0.0:
+            out[key] = None
+            continue
+        belief = {t: v / evidence for t, v in joint.items()}
+        out[key] = choose({a: dot(alpha[a], belief) for a in ACTIONS})[0]
     return out
 
 
-def experience_model(spec: Any, problem: MatchingProblem, data: Mapping[str, Any] | None) -> tuple[ObservationModel, dict[str, float]]:
-    """The POMDP most likely given the counts, the initial one worth ``PSEUDO`` buildings."""
-    counts = pseudo_counts(problem, data)
+def experience_model(spec: Any, problem: MatchingProblem, data: Mapping[str, Any] | None,
+                     weight: float = PSEUDO) -> tuple[ObservationModel, dict[str, float]]:
+    """The POMDP most likely given the counts, the initial one worth ``weight`` buildings."""
+    counts = pseudo_counts(problem, data, weight)
     tables = {s: {t: {r: n / sum(row.values()) for r, n in row.items()} for t, row in by_t.items()}
               for s, by_t in counts.items()}
     found: dict[str, float] = {t: 0.0 for t in problem.threats}
@@ -172,7 +185,7 @@ def experience_model(spec: Any, problem: MatchingProblem, data: Mapping[str, Any
         for t, n in row.items():
             found[t] = found.get(t, 0.0) + float(n)
     total = sum(found.values())
-    prior = {t: (PSEUDO * float(spec.threats.prior[t]) + found[t]) / (PSEUDO + total) for t in problem.threats}
+    prior = {t: (weight * float(spec.threats.prior[t]) + found[t]) / (weight + total) for t in problem.threats}
     return ObservationModel(spec.believed.sensors, spec.believed.threats, tables), prior
 
 
