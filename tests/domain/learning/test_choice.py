@@ -18,6 +18,7 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.domain.policy_text import parse
 
 from trustscout.domain.learning import experience
 from trustscout.domain.robot import Robot
@@ -60,10 +61,16 @@ def _certain(a: Any) -> bool:
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
 def test_no_s_or_p_text_states_certainty_where_the_robot_is_wrong_in_any_preview(path: Path) -> None:
+    """… and (issue 12, item 3) every policy_readings text of the preview parses back to the
+    policy the robot had at that building."""
     cfg = load_file(str(path))
     wrong = 0
     for cell in cells(cfg):
-        for where, _, a, report in preview_walk(cfg, cell):
+        for where, before, a, report in preview_walk(cfg, cell):
+            if "policy_readings" in a.explanations:
+                stated = parse(a.explanations["policy_readings"], before.model.sensors)
+                for key, action in before.policy()[0].items():
+                    assert action is None or stated[key] == action, (where, key, a.explanations["policy_readings"])
             if report.robot_correct:
                 continue
             wrong += 1
@@ -134,3 +141,11 @@ def test_mf_pomdp_says_what_static_pomdp_says_until_learning_changes_its_advice(
             assert m.explanations[tid] == s.explanations[tid], (where, tid)
         compared += 1
     assert compared >= 4  # the practice round and the first real buildings at least
+
+
+def test_on_a_grid_holding_the_true_model_the_robot_states_its_broken_camera() -> None:
+    """The default grid (every rate on tenths) holds the true camera (it never detects); the
+    closest-to-the-prior rule kept saying "my camera misses armed gunmen 10% of the time"."""
+    *_, (_, a, _, _) = _learn("missions", 5, 400)
+    camera = next(s for s in a.context["sensors"] if s["label"] == "camera")
+    assert camera["miss"] >= 90, a.explanations["O"]
