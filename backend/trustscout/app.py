@@ -3,7 +3,8 @@
 The database engine is created when the app starts (lifespan) and disposed when it stops.
 Optional routers (participant pages, console, researcher API) are included when their
 modules exist.  Errors: service errors become 404/409/422 with a message; an unreachable
-database becomes 503 with ``Retry-After``; bad input is never a 500.
+database becomes 503 with ``Retry-After``; bad input is never a 500.  A request body over
+``MAX_BODY_BYTES`` is answered 413 (``api.body_limit``, which counts bytes as they stream).
 """
 
 from __future__ import annotations
@@ -21,11 +22,15 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, OperationalError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
+from trustscout.api.body_limit import BodyLimit
 from trustscout.services.errors import Conflict, Invalid, NotFound
 from trustscout.settings import Settings, get_settings
 from trustscout.store.database import Database
 
 log = logging.getLogger("trustscout")
+#: The largest request body the app reads (as nginx's ``client_max_body_size 1m``).  The
+#: largest honest one is a survey of long text answers, far below this.
+MAX_BODY_BYTES = 1_048_576
 OPTIONAL_ROUTERS = ("trustscout.web.participant", "trustscout.web.console", "trustscout.api.researcher")
 
 
@@ -43,6 +48,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="TrustScout", version="1", lifespan=lifespan,
                   description="Human-robot trust experiments. Participant API: docs/participant-api.md")
     app.state.settings = settings
+    app.add_middleware(BodyLimit, max_bytes=MAX_BODY_BYTES)
     from trustscout.api.participant import router as participant_api
 
     app.include_router(participant_api)
@@ -81,7 +87,7 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
-        detail = [{"loc": list(e.get("loc", ())), "msg": str(e.get("msg", "invalid")),
+        detail = [{"loc": list(e.get("loc", ())), "msg": _message(e),
                    "type": str(e.get("type", "value_error"))} for e in exc.errors()]
         return JSONResponse({"detail": detail}, status_code=422)
 
@@ -99,6 +105,13 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
             return await _unavailable(request, exc)
         log.error("database error", exc_info=exc)
         return JSONResponse({"detail": "internal database error"}, status_code=500)
+
+
+def _message(error: dict[str, Any]) -> str:
+    """pydantic's message; for a body that is not strict JSON, what is wrong with it."""
+    if error.get("type") == "json_invalid" and (error.get("ctx") or {}).get("error"):
+        return f"not valid JSON: {error['ctx']['error']}"
+    return str(error.get("msg", "invalid"))
 
 
 def app_from_env() -> FastAPI:

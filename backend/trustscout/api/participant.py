@@ -22,13 +22,15 @@ from trustscout.api.schemas import (
     SubmitOut,
     WithdrawOut,
 )
+from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import participant as flow
 from trustscout.services import studies
 
-router = APIRouter(prefix="/api/v1", tags=["participant"])
+router = APIRouter(prefix="/api/v1", tags=["participant"], route_class=StrictJSONRoute)
 ERRORS: dict[int | str, dict[str, Any]] = {
     404: {"model": Problem, "description": "Unknown session or study."},
-    409: {"model": ConflictProblem, "description": "Stale, out-of-order or conflicting step."},
+    409: {"model": ConflictProblem, "description": "Stale, out-of-order or conflicting step; a withdrawn session."},
+    413: {"model": Problem, "description": "Request body over the limit (README, Security)."},
     503: {"model": Problem, "description": "Database unavailable; see Retry-After."},
 }
 

@@ -12,11 +12,12 @@ from typing import Any
 from fastapi import APIRouter, Request
 from starlette.concurrency import run_in_threadpool
 
+from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import console as views
 from trustscout.store import console_reads
 from trustscout.web.console_auth import Researcher
 
-router = APIRouter(prefix="/api/v1/researcher", tags=["researcher"])
+router = APIRouter(prefix="/api/v1/researcher", tags=["researcher"], route_class=StrictJSONRoute)
 
 
 @router.get("/studies")

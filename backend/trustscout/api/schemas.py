@@ -3,16 +3,31 @@
 Steps are open JSON objects (their fields depend on ``kind``); the fields every step has
 are declared so the OpenAPI document describes them.  No schema here has a field for a
 building's hidden threat before the choice: ``outcome`` steps are the only place it appears.
+
+Request bodies are closed (an unknown field is a 422, so nothing unread is stored) and
+every string, list and number is bounded; a step's payload is checked per kind by
+``study.payloads``.  README "Security" lists the limits.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictStr
+
+from trustscout.study.payloads import MAX_CLOCK_MS, SAFE_INT, Scalar
+
+#: A recruitment link's query parameter: a name and a value of at most 200 characters.
+ParamName = Annotated[str, Field(min_length=1, max_length=64)]
+ParamValue = Annotated[str, Field(max_length=200)] | Annotated[int, Field(ge=-SAFE_INT, le=SAFE_INT)]
+ClientMs = Annotated[float, Field(ge=0, le=MAX_CLOCK_MS, allow_inf_nan=False)]
 
 
-class Screen(BaseModel):
+class Closed(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Screen(Closed):
     width: int = Field(ge=0, le=100_000)
     height: int = Field(ge=0, le=100_000)
 
@@ -24,9 +39,9 @@ class StepOut(BaseModel):
     kind: str
 
 
-class ArriveIn(BaseModel):
+class ArriveIn(Closed):
     study: str = Field(min_length=1, max_length=64)
-    params: dict[str, str | int] = Field(default_factory=dict, max_length=50)
+    params: dict[ParamName, ParamValue] = Field(default_factory=dict, max_length=50)
     screen: Screen | None = None
     test: bool = False
     simulated: bool = False
@@ -44,10 +59,11 @@ class CurrentOut(BaseModel):
     ui: dict[str, str]
 
 
-class SubmitIn(BaseModel):
+class SubmitIn(Closed):
     seq: int = Field(ge=1, le=1_000_000)
     kind: str = Field(min_length=1, max_length=32)
-    payload: dict[str, Any] = Field(default_factory=dict)
+    payload: dict[str, Any] = Field(default_factory=dict, max_length=20,
+                                    description="Fields per kind: docs/participant-api.md (checked by study.payloads).")
 
 
 class SubmitOut(BaseModel):
@@ -55,23 +71,23 @@ class SubmitOut(BaseModel):
     result: dict[str, Any] | None
 
 
-class QuestionIn(BaseModel):
+class QuestionIn(Closed):
     seq: int = Field(ge=1, le=1_000_000)
     question: str = Field(min_length=1, max_length=64)
-    client_time: float | None = Field(default=None, allow_inf_nan=False)
+    client_time: ClientMs | None = None
 
 
 class QuestionOut(BaseModel):
     answer: str
 
 
-class EventIn(BaseModel):
+class EventIn(Closed):
     type: Literal["focus", "blur", "visibility", "page"]
-    at: float | None = Field(default=None, allow_inf_nan=False)
-    data: dict[str, Any] = Field(default_factory=dict)
+    at: ClientMs | None = None
+    data: dict[Annotated[StrictStr, Field(max_length=64)], Scalar] = Field(default_factory=dict, max_length=20)
 
 
-class EventsIn(BaseModel):
+class EventsIn(Closed):
     events: list[EventIn] = Field(max_length=200)
 
 

@@ -21,7 +21,9 @@ from trustscout.services.stepper import enter, render
 from trustscout.store import repo
 from trustscout.store.database import Database
 from trustscout.store.models import Event, Question, SessionToken
+from trustscout.study.answers import PayloadError
 from trustscout.study.flow import TERMINAL, IllegalStep, Phase, Position, fire, start
+from trustscout.study.payloads import check_payload
 
 STATUS_OF = {Phase.COMPLETION: "completed", Phase.DECLINED: "declined",
              Phase.SCREENED_OUT: "screened_out", Phase.WITHDRAWN: "withdrawn",
@@ -95,6 +97,10 @@ def current(db: Database, token: str) -> dict[str, Any]:
 
 
 def submit(db: Database, token: str, seq: int, kind: str, payload: dict[str, Any]) -> dict[str, Any]:
+    try:
+        check_payload(kind, payload)  # before the lock: junk costs no database work
+    except PayloadError as exc:
+        raise Invalid(exc.problems) from None
     phash = digest({"kind": kind, "payload": payload})
     with db.write() as s:
         ctx = by_token(s, token, for_update=True)
@@ -163,6 +169,8 @@ def ask(db: Database, token: str, seq: int, question: str, client_time: float | 
 def events(db: Database, token: str, items: list[dict[str, Any]]) -> None:
     with db.write() as s:
         ctx = by_token(s, token, for_update=True)
+        if ctx.sess.status == "withdrawn":  # withdrawal ends all recording, not only the steps
+            raise Conflict("the participant has withdrawn; no more events are recorded", ctx.sess.seq)
         for item in items:
             s.add(Event(session_id=ctx.sess.id, type=item["type"], client_at=item.get("at"),
                         step_seq=ctx.sess.seq, data=item.get("data") or {}, received_at=ctx.now))

@@ -212,7 +212,7 @@ class Bot:
             return {
                 "answers": answer_items(items, self.model.trust, self.key, self.rng),
                 "shown_order": [i["id"] for i in items],
-                "client": {"simulated": True},
+                "client": {},
             }
         if kind == "quiz":
             answers = quiz_answers(step["questions"], self.key, self._quiz_prev, self._quiz_correct)
@@ -223,7 +223,7 @@ class Bot:
             free = free or step["map"]["buildings"]
             return {"building": free[0]["id"]}
         if kind == "prediction":
-            return {"prediction": self.rng.choice(["gear", "no_gear"]), "client": {"at": self._ms()}}
+            return {"prediction": self.rng.choice(["gear", "no_gear"]), "client": {"chosen_at": self._ms()}}
         if kind == "encounter":
             return await self._encounter(step)
         if kind == "outcome":
