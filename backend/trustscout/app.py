@@ -19,7 +19,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
-from sqlalchemy.exc import DBAPIError, DisconnectionError, InterfaceError, OperationalError
+from sqlalchemy.exc import DataError, DBAPIError, DisconnectionError, InterfaceError, OperationalError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
 from trustscout.api.body_limit import BodyLimit
@@ -103,6 +103,11 @@ def _handlers(app: FastAPI, settings: Settings) -> None:
     async def _dbapi(request: Request, exc: DBAPIError) -> JSONResponse:
         if exc.connection_invalidated or isinstance(exc, OperationalError | InterfaceError):
             return await _unavailable(request, exc)
+        if isinstance(exc, DataError):  # a value the database cannot hold (PostgreSQL: NUL in a path)
+            log.warning("refused a value the database cannot store: %s", exc.orig)
+            msg = "the request holds a value the database cannot store (such as a NUL character)"
+            return JSONResponse({"detail": [{"loc": ["request"], "msg": msg, "type": "value_error"}]},
+                                status_code=422)
         log.error("database error", exc_info=exc)
         return JSONResponse({"detail": "internal database error"}, status_code=500)
 

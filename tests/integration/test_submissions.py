@@ -46,7 +46,7 @@ def test_stale_and_future_seqs_are_conflicts_naming_the_expected_seq(client: htt
     assert future.status_code == 409 and future.json()["expected_seq"] == seq
     p.advance(follow)
     stale = client.post("/api/v1/session/steps", headers=p.headers,
-                        json={"seq": seq - 1, "kind": "mission_intro", "payload": {"other": 1}})
+                        json={"seq": seq - 1, "kind": "debrief", "payload": {}})
     assert stale.status_code == 409 and stale.json()["expected_seq"] == seq + 1
 
 

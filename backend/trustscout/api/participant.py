@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Path, Response
 
 from trustscout.api.deps import DbDep, TokenDep
 from trustscout.api.offload import JSONBytes, offload
@@ -20,6 +20,7 @@ from trustscout.api.schemas import (
     StudyInfo,
     SubmitIn,
     SubmitOut,
+    WithdrawIn,
     WithdrawOut,
 )
 from trustscout.api.strict_json import StrictJSONRoute
@@ -42,7 +43,7 @@ async def health(db: DbDep) -> dict[str, str]:
 
 
 @router.get("/studies/{slug}", response_model=StudyInfo, responses=ERRORS)
-async def study_info(slug: str, db: DbDep) -> Response:
+async def study_info(slug: Annotated[str, Path(max_length=200)], db: DbDep) -> Response:
     return JSONBytes(await offload(studies.public_info, db, slug))
 
 
@@ -76,5 +77,5 @@ async def events(body: EventsIn, db: DbDep, token: TokenDep) -> Response:
 
 
 @router.post("/session/withdraw", response_model=WithdrawOut, responses=ERRORS)
-async def withdraw(db: DbDep, token: TokenDep) -> Response:
+async def withdraw(db: DbDep, token: TokenDep, body: WithdrawIn | None = None) -> Response:
     return JSONBytes(await offload(flow.withdraw, db, token))

@@ -91,6 +91,10 @@ class EventsIn(Closed):
     events: list[EventIn] = Field(max_length=200)
 
 
+class WithdrawIn(Closed):
+    """No fields: the browser sends ``{}``; anything else is refused rather than ignored."""
+
+
 class WithdrawOut(BaseModel):
     step: StepOut
 

@@ -102,6 +102,7 @@ async function show(step) {
     heading.focus({ preventScroll: true });
   }
   window.scrollTo(0, 0);
+  if (step.kind === "withdrawn") log.close();
   log.add("page", { seq: step.seq, kind: step.kind });
   await afterPaint();
   if (view.onShown) await view.onShown();
@@ -188,6 +189,7 @@ withdrawLink.addEventListener("click", (e) => {
 withdrawDialog.querySelector("[data-cancel]").addEventListener("click", () => withdrawDialog.close());
 withdrawDialog.querySelector("[data-confirm]").addEventListener("click", async () => {
   withdrawDialog.close();
+  await log.flush({ keepalive: true });  // what happened before withdrawing is still recorded
   try { await show(await api.withdraw()); } catch (err) { await recover(err); }
 });
 

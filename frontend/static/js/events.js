@@ -8,6 +8,7 @@ export class EventLog {
     this.api = api;
     this.queue = [];
     this.sending = false;
+    this.closed = false;
     setInterval(() => this.flush(), FLUSH_MS);
     document.addEventListener("visibilitychange", () => {
       this.add("visibility", { state: document.visibilityState });
@@ -19,12 +20,19 @@ export class EventLog {
   }
 
   add(type, data) {
+    if (this.closed) return;
     this.queue.push({ type, at: performance.now(), data });
+  }
+
+  /** After withdrawal the server records nothing more (it answers 409): stop sending. */
+  close() {
+    this.closed = true;
+    this.queue = [];
   }
 
   /** Sends what is queued; on failure the events go back to the front of the queue. */
   async flush({ keepalive = false } = {}) {
-    if (!this.queue.length || !this.api.token || (this.sending && !keepalive)) return;
+    if (this.closed || !this.queue.length || !this.api.token || (this.sending && !keepalive)) return;
     const batch = this.queue.splice(0, 200);
     this.sending = true;
     try {
