@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -36,3 +37,33 @@ def test_numpy_scalars_and_integer_keys_are_written_not_refused() -> None:
 
 def test_body_bytes_are_utf8_json() -> None:
     assert json_codec.dumps_bytes({"t": "Gebäude ✓"}).decode("utf-8") == '{"t":"Gebäude ✓"}'
+
+
+
+# -- request bodies ----------------------------------------------------------------------
+
+#: What JSON.stringify can write: no lone surrogates, NUL aside, integers a double holds.
+BROWSER_TEXT = st.text(st.characters(exclude_categories=("Cs",), exclude_characters="\x00"), max_size=20)
+BROWSER_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers(-(2**53), 2**53) | BROWSER_TEXT
+    | st.floats(allow_nan=False, allow_infinity=False),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(BROWSER_TEXT, inner, max_size=4), max_leaves=20)
+
+
+@pytest.mark.parametrize("text", [
+    b'{"x": NaN}', b"[Infinity]", b"[-Infinity]", b'["\\ud800"]', b'["a\\udc00"]', b"[" + b"9" * 400 + b"]",
+    b"[1e400]", b'["a\\u0000b"]', b'{"\\u0000": 1}', b'[[["\\u0000"]]]', b"[" * 2000 + b"]" * 2000,
+])
+def test_a_request_body_no_browser_writes_is_refused_as_invalid_json(text: bytes) -> None:
+    with pytest.raises(json.JSONDecodeError):
+        json_codec.loads_request(text)
+
+
+@given(BROWSER_VALUES)
+def test_any_body_a_browser_writes_reads_as_the_stdlib_reads_it(value: object) -> None:
+    body = json.dumps(value).encode()
+    assert json_codec.loads_request(body) == json.loads(body)
+
+
+def test_a_literal_backslash_u0000_is_text_not_nul() -> None:
+    assert json_codec.loads_request(b'["\\\\u0000"]') == ["\\u0000"]

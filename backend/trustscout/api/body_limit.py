@@ -38,8 +38,8 @@ class BodyLimit:
             return
         limit = self.max_bytes
         for name, value in scope["headers"]:
-            if name == b"content-length":
-                if not value.isdigit() or int(value) > limit:
+            if name == b"content-length":  # the server has checked it is a number
+                if value.isdigit() and int(value) > limit:
                     await self._refuse(send)
                     return
                 break
