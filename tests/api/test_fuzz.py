@@ -16,7 +16,7 @@ Two kinds of input:
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -145,37 +145,41 @@ fragments = st.recursive(
     max_leaves=8,
 )
 
-Template = Callable[[str, int], str]
-#: Per endpoint, bodies with a slot for a fragment: none of them is a valid request whatever
+#: Per endpoint, bodies with a slot for a fragment (@F; @S is the current seq): none of them is a valid request whatever
 #: the fragment (a step without its choice, an event of no type), unless the fragment
 #: happens to be a valid value where one fits (then the request may succeed; that is fine).
-BODIES: dict[tuple[str, str], list[Template]] = {
+BODIES: dict[tuple[str, str], list[str]] = {
     ("POST", "/api/v1/sessions"): [
-        lambda f, s: '{"study": %s}' % f,
-        lambda f, s: '{"study": "demo", "params": {"label": %s}, "junk": 1}' % f,
-        lambda f, s: '{"study": "demo", "screen": {"width": %s, "height": NaN}}' % f,
-        lambda f, s: '{"study": "demo", "params": %s, "test": "\\ud800"}' % f,
+        '{"study": @F}',
+        '{"study": "demo", "params": {"label": @F}, "junk": 1}',
+        '{"study": "demo", "screen": {"width": @F, "height": NaN}}',
+        '{"study": "demo", "params": @F, "test": "\\ud800"}',
     ],
     ("POST", "/api/v1/session/steps"): [
-        lambda f, s: '{"seq": %d, "kind": "encounter", "payload": {"client": {"response_ms": %s}}}' % (s, f),
-        lambda f, s: '{"seq": %d, "kind": "encounter", "payload": {"questions": %s}}' % (s, f),
-        lambda f, s: '{"seq": %d, "kind": "encounter", "payload": {"choice": "gear", "junk": %s}}' % (s, f),
-        lambda f, s: '{"seq": %s, "kind": "encounter", "payload": {}}' % f,
-        lambda f, s: '{"seq": %d, "kind": %s, "payload": {"answers": {"x": NaN}}}' % (s, f),
+        '{"seq": @S, "kind": "encounter", "payload": {"client": {"response_ms": @F}}}',
+        '{"seq": @S, "kind": "encounter", "payload": {"questions": @F}}',
+        '{"seq": @S, "kind": "encounter", "payload": {"choice": "gear", "junk": @F}}',
+        '{"seq": @F, "kind": "encounter", "payload": {}}',
+        '{"seq": @S, "kind": @F, "payload": {"answers": {"x": NaN}}}',
     ],
     ("POST", "/api/v1/session/questions"): [
-        lambda f, s: '{"seq": %d, "question": %s, "junk": true}' % (s, f),
-        lambda f, s: '{"seq": %d, "question": "\\u0000", "client_time": %s}' % (s, f),
+        '{"seq": @S, "question": @F, "junk": true}',
+        '{"seq": @S, "question": "\\u0000", "client_time": @F}',
     ],
     ("POST", "/api/v1/session/events"): [
-        lambda f, s: '{"events": [{"type": "none", "data": {"k": %s}}]}' % f,
-        lambda f, s: '{"events": [{"type": "focus", "at": -1, "data": %s}]}' % f,
-        lambda f, s: '{"events": %s, "junk": 1}' % f,
+        '{"events": [{"type": "none", "data": {"k": @F}}]}',
+        '{"events": [{"type": "focus", "at": -1, "data": @F}]}',
+        '{"events": @F, "junk": 1}',
     ],
-    ("POST", "/api/v1/session/withdraw"): [lambda f, s: '{"x": %s}' % f],
-    ("GET", "/api/v1/session"): [lambda f, s: f],
-    ("GET", "/api/v1/health"): [lambda f, s: f],
+    ("POST", "/api/v1/session/withdraw"): ['{"x": @F}'],
+    ("GET", "/api/v1/session"): ['@F'],
+    ("GET", "/api/v1/health"): ['@F'],
 }
+
+
+def _fill(template: str, fragment: str, seq: int) -> bytes:
+    return template.replace("@S", str(seq)).replace("@F", fragment).encode()
+
 
 OVERSIZE = b'{"events": [{"type": "focus", "data": {"x": "' + b"a" * 3_000_000 + b'"}}]}'
 
@@ -212,8 +216,8 @@ def test_hostile_json_text_gives_no_500_and_a_refusal_stores_nothing(
     @given(st.sampled_from(BODIES[(method, path)]), fragments)
     @settings(max_examples=HOSTILE_EXAMPLES, deadline=None, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-    def fuzz(template: Template, fragment: str) -> None:
-        body = template(fragment, seq).encode("utf-8", "surrogatepass")
+    def fuzz(template: str, fragment: str) -> None:
+        body = _fill(template, fragment, seq)
         _refused_and_stored_nothing(live, target, method, path, body, must_refuse=False)
 
     fuzz()
@@ -225,7 +229,7 @@ def test_hostile_json_text_gives_no_500_and_a_refusal_stores_nothing(
 def test_each_hostile_value_is_refused_by_every_endpoint_that_reads_a_body(
         method: str, path: str, atom: str, live: Live, target: Player) -> None:
     """Explicit, not sampled: every hostile atom in the first slot of every endpoint is a 422."""
-    body = BODIES[(method, path)][0](atom, target.step["seq"]).encode("utf-8", "surrogatepass")
+    body = _fill(BODIES[(method, path)][0], atom, target.step["seq"])
     r = _refused_and_stored_nothing(live, target, method, path, body, must_refuse=True)
     assert r.status_code == 422, r.text[:300]
 
