@@ -80,8 +80,9 @@ def test_implausible_browser_timings_are_refused(client: httpx.Client, rows: Row
     assert body["detail"][0]["loc"] == loc and why in body["detail"][0]["msg"]
 
 
-def test_a_whole_day_is_the_longest_response_time_accepted(client: httpx.Client) -> None:
+def test_a_whole_day_is_the_longest_response_time_accepted(client: httpx.Client, rows: RowCounter) -> None:
     p = _at(client, "timing-day", "encounter")
+    _refused(rows, lambda: p.submit(_encounter(p, rendered_at=0.0, chosen_at=86_400_001.0, response_ms=86_400_001.0)))
     r = p.submit(_encounter(p, rendered_at=0.0, chosen_at=86_400_000.0, response_ms=86_400_000.0))
     assert r.status_code == 200, r.text
 
@@ -94,13 +95,13 @@ def test_an_outcome_viewed_for_a_negative_time_is_refused(client: httpx.Client, 
 
 @pytest.mark.parametrize(("path", "body", "loc"), [
     ("/api/v1/sessions", {"study": "demo", "params": {"label": "x" * 201}}, ["body", "params", "label"]),
-    ("/api/v1/sessions", {"study": "demo", "params": {f"k{i}": "v" for i in range(51)}}, ["body", "params"]),
+    ("/api/v1/sessions", {"study": "demo", "params": {"x" * 65: "v"}}, ["body", "params"]),
     ("/api/v1/session/events", {"events": [{"type": "focus", "data": {"x": "y" * 65}}]},
      ["body", "events", 0, "data", "x"]),
     ("/api/v1/session/events", {"events": [{"type": "focus", "data": {"x": {"deep": [1]}}}]},
      ["body", "events", 0, "data", "x"]),
-    ("/api/v1/session/events", {"events": [{"type": "focus"}] * 201}, ["body", "events"]),
-    ("/api/v1/session/questions", {"seq": 1, "question": "q" * 65}, ["body", "question"]),
+    ("/api/v1/session/events", {"events": [{"type": "focus", "at": -1.0}]}, ["body", "events", 0, "at"]),
+    ("/api/v1/session/questions", {"seq": 1, "question": "S", "client_time": -1.0}, ["body", "client_time"]),
 ])
 def test_strings_lists_and_objects_in_request_bodies_are_bounded(
         client: httpx.Client, rows: RowCounter, path: str, body: dict[str, Any], loc: list[Any]) -> None:
@@ -146,6 +147,7 @@ def test_withdraw_refuses_a_body_it_would_otherwise_ignore(client: httpx.Client,
 
 
 def test_a_nul_character_in_a_path_is_a_4xx_not_a_database_error(client: httpx.Client) -> None:
+    """PostgreSQL cannot compare text with NUL in it (it raised, a 500); SQLite always could."""
     for path in ("/api/v1/studies/de%00mo", "/s/de%00mo"):
         r = client.get(path)
         assert 400 <= r.status_code < 500, (path, r.status_code, r.text[:200])
