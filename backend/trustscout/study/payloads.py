@@ -10,8 +10,11 @@ the field in their own words); this module only keeps out what no honest client 
 
 Bounds (README "Security" lists them for researchers):
 - durations (``response_ms``, ``duration_ms``, ``viewed_ms``): 0 to 24 h in milliseconds.
-  A study's idle timeout ends a session long before that, so a larger value is a broken
-  or forged client, and a negative one is impossible.
+  The default idle timeout (30 min) ends a session long before that, so a larger value
+  is a broken or forged client, and a negative one is impossible.  Should someone really
+  keep one building's report open for a day (page events keep a session alive), the
+  choice is refused with the reason and a page reload, which restarts the timing, lets
+  them go on.
 - clock readings (``rendered_at``, ``chosen_at``, ``submitted_at``, ``at``): 0 to 10¹³ ms.
   The browser sends ``performance.now()`` (ms since the page opened) or ``Date.now()``
   (ms since 1970; 10¹³ is the year 2286).  They are not compared with the server's
@@ -44,6 +47,7 @@ MAX_TEXT = 20_000  # the longest text answer a study may allow (ItemCfg.max_leng
 MAX_ID = 64  # item, question, building and template ids; choices
 MAX_ITEMS = 500  # answers in one step, ids in shown_order
 MAX_LIST = 100  # values of one multiple-choice answer
+MAX_OPTION = 1_000  # one of those values (an option's value; labels are not sent)
 MAX_QUESTIONS = 50  # on-demand questions asked at one building
 SAFE_INT = 2**53 - 1  # what JavaScript's numbers hold exactly
 MAX_NUMBER = 1e15
@@ -78,7 +82,7 @@ def _answer(value: Any) -> Any:
         if len(value) > MAX_LIST:
             raise ValueError(f"must list at most {MAX_LIST} values")
         for v in value:
-            _scalar(v)
+            _scalar(v, MAX_OPTION)
         return value
     return _scalar(value, MAX_TEXT)
 
