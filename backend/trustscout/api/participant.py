@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Path, Response
 
 from trustscout.api.deps import DbDep, SettingsDep, TokenDep
 from trustscout.api.offload import JSONBytes, offload
@@ -21,16 +21,19 @@ from trustscout.api.schemas import (
     StudyInfo,
     SubmitIn,
     SubmitOut,
+    WithdrawIn,
     WithdrawOut,
 )
+from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import participant as flow
 from trustscout.services import studies
 from trustscout.services.signing import server_key
 
-router = APIRouter(prefix="/api/v1", tags=["participant"])
+router = APIRouter(prefix="/api/v1", tags=["participant"], route_class=StrictJSONRoute)
 ERRORS: dict[int | str, dict[str, Any]] = {
     404: {"model": Problem, "description": "Unknown session or study."},
-    409: {"model": ConflictProblem, "description": "Stale, out-of-order or conflicting step."},
+    409: {"model": ConflictProblem, "description": "Stale, out-of-order or conflicting step; a withdrawn session."},
+    413: {"model": Problem, "description": "Request body over the limit (README, Security)."},
     503: {"model": Problem, "description": "Database unavailable; see Retry-After."},
 }
 
@@ -42,7 +45,7 @@ async def health(db: DbDep) -> dict[str, str]:
 
 
 @router.get("/studies/{slug}", response_model=StudyInfo, responses=ERRORS)
-async def study_info(slug: str, db: DbDep) -> Response:
+async def study_info(slug: Annotated[str, Path(max_length=200)], db: DbDep) -> Response:
     return JSONBytes(await offload(studies.public_info, db, slug))
 
 
@@ -82,5 +85,5 @@ async def events(body: EventsIn, db: DbDep, token: TokenDep) -> Response:
 
 
 @router.post("/session/withdraw", response_model=WithdrawOut, responses=ERRORS)
-async def withdraw(db: DbDep, token: TokenDep) -> Response:
+async def withdraw(db: DbDep, token: TokenDep, body: WithdrawIn | None = None) -> Response:
     return JSONBytes(await offload(flow.withdraw, db, token))
