@@ -24,7 +24,10 @@ from trustscout.web.console_render import render
 
 router = APIRouter(prefix=PREFIX, include_in_schema=False)
 CONFIG_DIR = PROJECT_ROOT / "experiment_configs"
+#: A config (uploaded or pasted) is stored whole or refused: never cut to fit.
 MAX_CONFIG_BYTES = 2 << 20
+TOO_BIG = ("the config is {size:.1f} MB, over the console's limit of 2 MB ({limit:,} bytes); "
+           "shorten it, or load it on the server with `trustscout study load FILE`")
 
 
 def _db(request: Request):  # type: ignore[no-untyped-def]
@@ -50,32 +53,43 @@ def _server_file(path: str) -> Path:
     return p
 
 
-@router.post("/studies/load", response_class=HTMLResponse)
+def _too_big(size: int) -> str | None:
+    return TOO_BIG.format(size=size / (1 << 20), limit=MAX_CONFIG_BYTES) if size > MAX_CONFIG_BYTES else None
+
+
+# The form parser's limit on a text field is set well above the config limit, so a pasted
+# config just over it is refused with the message above, not by the parser.
+@router.post("/studies/load", response_class=HTMLResponse, form_limits={"max_part_size": 4 * MAX_CONFIG_BYTES})
 async def load(
     request: Request,
     user: Changing,
     config_file: UploadFile | None = None,
     path: Annotated[str, Form(max_length=500)] = "",
-    yaml_text: Annotated[str, Form(max_length=MAX_CONFIG_BYTES)] = "",
+    yaml_text: Annotated[str, Form()] = "",
     filename: Annotated[str, Form(max_length=200)] = "",
     activate: Annotated[str, Form(max_length=5)] = "",
 ) -> Response:
     """Validate and store a config; on errors, show each one in place with the text to fix."""
     text, source = yaml_text, filename or "edited.yaml"
-    problem = None
     if config_file is not None and config_file.filename:
-        raw = await config_file.read(MAX_CONFIG_BYTES + 1)
         source = Path(config_file.filename).name
-        try:
-            text = raw[:MAX_CONFIG_BYTES].decode("utf-8")
-        except UnicodeDecodeError:
-            problem = "the file is not UTF-8 text"
+        size = config_file.size if config_file.size is not None else len(await config_file.read())
+        await config_file.seek(0)
+        problem = too_big = _too_big(size)
+        if problem is None:
+            try:
+                text = (await config_file.read()).decode("utf-8")
+            except UnicodeDecodeError:
+                problem = "the file is not UTF-8 text"
     elif path.strip():
+        problem = too_big = None
         try:
             p = _server_file(path.strip())
             text, source = p.read_text("utf-8"), str(p.relative_to(PROJECT_ROOT))
         except (OSError, ValueError) as exc:
             problem = str(exc)
+    else:
+        problem = too_big = _too_big(len(text.encode("utf-8")))
     if problem is None and not text.strip():
         problem = "choose a file, a server path, or paste the YAML"
     issues: list[object] = []
@@ -99,8 +113,8 @@ async def load(
         with _db(request).read() as s:
             return console_reads.studies(s)
 
-    return render(request, "index.html", status_code=422, studies=await run_in_threadpool(listing),
-                  issues=issues, loaded=loaded, yaml_text=text, path=path, filename=source,
+    return render(request, "index.html", status_code=413 if too_big else 422, studies=await run_in_threadpool(listing),
+                  issues=issues, loaded=loaded, yaml_text="" if too_big else text, path=path, filename=source,
                   config_dir=str(CONFIG_DIR))
 
 
