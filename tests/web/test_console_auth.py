@@ -3,6 +3,7 @@ rejection, throttled and locked logins, logout."""
 
 from __future__ import annotations
 
+import re
 from datetime import timedelta
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from trustscout.services.researchers import LoginPolicy
 from trustscout.store.base import utcnow
 from trustscout.store.database import Database
 from trustscout.store.models import AuditLog, Researcher, Study
+from trustscout.store.models_console import LoginThrottle
 from trustscout.web.console import PUBLIC
 
 PARAMS = {"slug": "demo", "name": "trust", "code": "PNOBODY00"}
@@ -114,9 +116,9 @@ def _attempt(client: TestClient, password: str) -> object:
 
 def test_failed_logins_slow_down_then_lock_even_the_right_password(app_client) -> None:  # type: ignore[no-untyped-def]
     client, url = app_client
-    client.app.state.login_policy = LoginPolicy(free_attempts=1, base_delay_s=600, max_delay_s=3600, lock_after=3, lock_minutes=30)
+    client.app.state.login_policy = LoginPolicy(free_attempts=2, base_delay_s=600, max_delay_s=3600, lock_after=3, lock_minutes=30)
     assert _attempt(client, "wrong-1").status_code == 401   # free
-    assert _attempt(client, "wrong-2").status_code == 401   # now the account must wait 600 s
+    assert _attempt(client, "wrong-2").status_code == 401   # free; now the account must wait 600 s
     slowed = _attempt(client, PASSWORD)
     assert slowed.status_code == 429 and int(slowed.headers["retry-after"]) > 500
     assert "ts_console" not in slowed.cookies
@@ -139,7 +141,7 @@ def test_failed_logins_slow_down_then_lock_even_the_right_password(app_client) -
 def test_a_lock_ends_after_its_time_and_success_resets_the_counter(tmp_path: Path) -> None:
     with console_app(tmp_path) as (_client, url):
         db = Database(url)
-        policy = LoginPolicy(free_attempts=0, base_delay_s=1, lock_after=2, lock_minutes=15)
+        policy = LoginPolicy(free_attempts=1, base_delay_s=1, lock_after=2, lock_minutes=15)
         t0 = utcnow()
         assert researchers.authenticate(db, EMAIL, "x", policy, t0).reason == "bad_credentials"
         # 1 s wait after the first failure (2**0 · base): refused without a password check
@@ -175,3 +177,42 @@ def test_the_cookie_is_httponly_and_strict(app_client) -> None:  # type: ignore[
     assert "ts_console=" in header and "httponly" in header and "samesite=strict" in header
     assert "secure" not in header  # plain http here; over https the flag is set
     assert csrf_of(client)
+
+
+@pytest.mark.parametrize("kind", [pytest.param("sqlite"), pytest.param("postgres", marks=pytest.mark.postgres)])
+def test_an_unknown_email_is_answered_exactly_like_a_known_one(kind: str, tmp_path: Path) -> None:
+    """Same statuses, messages and Retry-After for a known and an unknown email: the login
+    form cannot be used to find out who has an account."""
+    policy = LoginPolicy(free_attempts=2, base_delay_s=600, max_delay_s=3600, lock_after=3, lock_minutes=30)
+
+    def sequence(client: TestClient, email: str, url: str) -> list[tuple[int, str | None, str]]:
+        out = []
+        for i in range(6):
+            if i == 4:  # the first wait is over (as if 600 s had passed): the next failures count
+                db = Database(url)
+                with db.write() as s:
+                    for row in (s.scalar(select(Researcher).where(Researcher.email == email)),
+                                s.get(LoginThrottle, email.lower())):
+                        if row is not None:
+                            row.locked_until = None
+                db.dispose()
+            token = CSRF.search(client.get("/console/login").text).group(1)  # type: ignore[union-attr]
+            r = client.post("/console/login", data={"email": email, "password": f"wrong-{i}", "csrf": token},
+                            follow_redirects=False)
+            error = re.search(r'data-testid="login-error"><p>([^<]*)</p>', r.text)
+            out.append((r.status_code, r.headers.get("retry-after"), error.group(1) if error else ""))
+        return out
+
+    def shape(seq: list[tuple[int, str | None, str]]) -> list[tuple[int, bool, str]]:
+        # Seconds left depend on when the request arrived: compare everything but the numbers.
+        return [(status, wait is not None, re.sub(r"\d+", "N", text)) for status, wait, text in seq]
+
+    with console_app(tmp_path, kind) as (client, url):
+        client.app.state.login_policy = policy  # type: ignore[attr-defined]
+        known = sequence(client, EMAIL, url)
+        unknown = sequence(client, "Nobody.Here@example.org", url)
+    assert [status for status, _, _ in known] == [401, 401, 429, 429, 401, 429]
+    assert shape(unknown) == shape(known)
+    for seq in (known, unknown):
+        assert 500 < int(seq[2][1] or 0) <= 600 and "Too many failed attempts: wait" in seq[2][2]
+        assert 1700 < int(seq[5][1] or 0) <= 1800 and "locked" in seq[5][2]

@@ -3,12 +3,18 @@
 Passwords are hashed with Argon2id (argon2-cffi's ``PasswordHasher`` defaults: the RFC 9106
 "second recommended" parameters), rehashed on login when the parameters change.
 
-Failed logins slow down, then lock, using the counters on the researcher row (so every app
-process behind a proxy sees the same state): after ``free_attempts`` failures each further
-failure makes the account wait ``base_delay_s · 2^(k−1)`` seconds (k = failures beyond the
-free ones, capped at ``max_delay_s``); at ``lock_after`` failures it locks for
-``lock_minutes``.  While waiting or locked, a login is refused without checking the password,
-so guessing cannot go faster than the policy allows.  Success resets the counter.
+Failed logins slow down, then lock, using counters in the database (so every app process
+behind a proxy sees the same state): the first ``free_attempts`` tries are free; from the
+``free_attempts``-th consecutive failure on, each failure makes the next try wait
+``base_delay_s · 2^(k−1)`` seconds (k = 1 for that failure, 2 for the next, …; capped at
+``max_delay_s``) — with the defaults, after three wrong passwords 2 s, 4 s, 8 s …; at
+``lock_after`` failures the account locks for ``lock_minutes``.  While waiting or locked, a
+login is refused without checking the password, so guessing cannot go faster than the
+policy allows.  Success resets the counter.
+
+An email that belongs to no account is counted the same way (in ``login_throttle``), and
+its password is checked against a dummy hash, so neither the answers nor their timing
+tell an unknown email from a known one.
 
 A console session is a server-side row: the cookie holds 32 random bytes, the row their
 SHA-256, a CSRF token, and an expiry.  Logout revokes the row, so a copied cookie dies with it
@@ -31,7 +37,7 @@ from trustscout.store import researchers as repo
 from trustscout.store.base import aware, utcnow
 from trustscout.store.database import Database
 from trustscout.store.models import Researcher
-from trustscout.store.models_console import ResearcherSession
+from trustscout.store.models_console import LoginThrottle, ResearcherSession
 
 MIN_PASSWORD = 10
 EMAIL = re.compile(r"^[^@\s]+@[^@\s]+\.[^@\s]+$")
@@ -53,10 +59,10 @@ class LoginPolicy:
         """How long the account waits after its ``failures``-th consecutive failure."""
         if failures >= self.lock_after:
             return timedelta(minutes=self.lock_minutes)
-        beyond = failures - self.free_attempts
-        if beyond <= 0:
+        k = failures - self.free_attempts + 1
+        if k <= 0:
             return None
-        return timedelta(seconds=min(self.base_delay_s * 2 ** (beyond - 1), self.max_delay_s))
+        return timedelta(seconds=min(self.base_delay_s * 2 ** (k - 1), self.max_delay_s))
 
 
 @dataclass(frozen=True)
@@ -106,24 +112,29 @@ def create(db: Database, email: str, password: str, actor: str = "cli") -> int:
 def authenticate(db: Database, email: str, password: str, policy: LoginPolicy = LoginPolicy(),
                  now: datetime | None = None) -> Login:
     now = now or utcnow()
+    typed = email.strip()[:320]
     with db.write() as s:
-        r = repo.by_email(s, email.strip(), for_update=True)
-        if r is None:
-            _verify(_DUMMY, password)
-            repo.audit(s, email.strip()[:320], "login.failed", "console", {"reason": "unknown"}, at=now)
-            return Login(False, reason="bad_credentials")
-        until = aware(r.locked_until)
+        r = repo.by_email(s, typed, for_update=True)
+        counter: Researcher | LoginThrottle = r if r is not None else repo.throttle(s, typed.lower())
+        until = aware(counter.locked_until)
         if until is not None and until > now:
-            locked = r.failed_logins >= policy.lock_after
+            locked = counter.failed_logins >= policy.lock_after
             return Login(False, reason="locked" if locked else "wait",
                          retry_after_s=max(1, int((until - now).total_seconds() + 0.999)))
-        if not _verify(r.password_hash, password):
-            r.failed_logins += 1
-            wait = policy.wait(r.failed_logins)
-            r.locked_until = now + wait if wait else None
-            repo.audit(s, r.email, "login.failed", "console", {"failures": r.failed_logins}, at=now)
-            if r.failed_logins >= policy.lock_after:
-                repo.audit(s, r.email, "login.locked", "console", {"minutes": policy.lock_minutes}, at=now)
+        # An unknown email still costs one Argon2 verification, so it takes as long.
+        right = _verify(r.password_hash if r is not None else _DUMMY, password) and r is not None
+        if not right or r is None:
+            counter.failed_logins += 1
+            wait = policy.wait(counter.failed_logins)
+            counter.locked_until = now + wait if wait else None
+            actor = r.email if r is not None else typed
+            details: dict[str, object] = {"failures": counter.failed_logins}
+            if isinstance(counter, LoginThrottle):
+                counter.last_failed_at = now
+                details["reason"] = "unknown"
+            repo.audit(s, actor, "login.failed", "console", details, at=now)
+            if counter.failed_logins >= policy.lock_after:
+                repo.audit(s, actor, "login.locked", "console", {"minutes": policy.lock_minutes}, at=now)
             return Login(False, reason="bad_credentials")
         if _hasher.check_needs_rehash(r.password_hash):
             r.password_hash = hash_password(password)

@@ -22,3 +22,17 @@ class ResearcherSession(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     expires_at: Mapped[datetime]
     revoked_at: Mapped[datetime | None] = mapped_column(nullable=True)
+
+
+class LoginThrottle(Base):
+    """Failed-login counters of emails that belong to no researcher, so a login to an unknown
+    email slows down and locks exactly like one to a known account (the answers cannot tell
+    which emails have accounts).  Known accounts keep theirs on the researcher row."""
+
+    __tablename__ = "login_throttle"
+
+    #: The email as typed, trimmed and lower-cased (``researcher.email`` is matched the same way).
+    email: Mapped[str] = mapped_column(String(320), primary_key=True)
+    failed_logins: Mapped[int] = mapped_column(Integer, default=0)
+    locked_until: Mapped[datetime | None] = mapped_column(nullable=True)
+    last_failed_at: Mapped[datetime | None] = mapped_column(nullable=True)

@@ -6,10 +6,12 @@ from datetime import datetime
 from typing import Any
 
 from sqlalchemy import func, select
+from sqlalchemy.dialects.postgresql import insert as pg_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session as Db
 
 from trustscout.store.models import AuditLog, Researcher
-from trustscout.store.models_console import ResearcherSession
+from trustscout.store.models_console import LoginThrottle, ResearcherSession
 
 
 def by_email(db: Db, email: str, for_update: bool = False) -> Researcher | None:
@@ -17,6 +19,17 @@ def by_email(db: Db, email: str, for_update: bool = False) -> Researcher | None:
     if for_update:
         q = q.with_for_update()
     return db.scalar(q)
+
+
+def throttle(db: Db, email_key: str) -> LoginThrottle:
+    """The failed-login counter of an email with no account, created at its first use and
+    locked for this transaction (two first attempts at once make one row, not an error)."""
+    insert = pg_insert if db.get_bind().dialect.name == "postgresql" else sqlite_insert
+    db.execute(insert(LoginThrottle).values(email=email_key, failed_logins=0)
+               .on_conflict_do_nothing(index_elements=["email"]))
+    row = db.scalar(select(LoginThrottle).where(LoginThrottle.email == email_key).with_for_update())
+    assert row is not None
+    return row
 
 
 def session_by_hash(db: Db, token_hash: str) -> tuple[ResearcherSession, Researcher] | None:
