@@ -1,6 +1,7 @@
 """The CSV/JSON writer gives, chunk for chunk, what the plain standard library gives.
 
-The reference below is written from the file format alone (``csv.writer`` rows, one
+The reference below is written from the file format alone (``csv.writer`` rows, text that
+a spreadsheet would run as a formula prefixed with ``'``, one
 ``json.dumps`` object per row, ``[\\n``, ``,\\n`` between rows, ``\\n]\\n``), so the writer's fast
 paths — values encoded as one list and split, stored JSON spliced in unparsed, booleans by
 lookup — are checked against an independent encoding of the same rows.
@@ -41,6 +42,8 @@ def reference(rows: list[dict[str, Any]]) -> tuple[bytes, bytes]:
             if isinstance(v, str):
                 return v
             return v.astimezone(UTC).replace(tzinfo=None).isoformat() + "Z" if v.tzinfo else v.isoformat() + "Z"
+        if for_csv and c.type == "string" and isinstance(v, str) and v[:1] in ("=", "+", "-", "@", "\t", "\r"):
+            return "'" + v  # a spreadsheet would run it as a formula (OWASP: prefix a quote)
         if for_csv and c.type == "boolean":
             return "true" if v else "false"
         if for_csv and c.type == "json":
@@ -128,3 +131,18 @@ json_values = st.recursive(
 }), max_size=8))
 def test_any_rows_are_written_as_the_standard_library_writes_them(rows: list[dict[str, Any]]) -> None:
     assert written(rows) == reference(rows)
+
+
+def test_text_a_spreadsheet_would_run_as_a_formula_is_plain_text_in_the_csv_only() -> None:
+    attacks = ["=HYPERLINK(\"http://evil.example\",\"click\")", "+1+2", "-2+3+cmd|' /C calc'!A0", "@SUM(A1:A9)",
+               "\tindented", "\r=1+1"]
+    rows = [row(i, code=text, n=-3, x=-3.5, data=-3, **{"100%": -3}) for i, text in enumerate(attacks)]
+    rows.append(row(99, code="a = b - c, fine inside", **{"100%": "-"}))
+    csv_bytes, json_bytes = written(rows)
+    table = list(csv.DictReader(io.StringIO(csv_bytes.decode("utf-8"), newline="")))
+    assert [r["code"] for r in table[:-1]] == ["'" + text for text in attacks]
+    assert table[-1]["code"] == "a = b - c, fine inside" and table[-1]["100%"] == "'-"
+    # Numbers stay numbers: an integer, a float, JSON, and a number held by a text column.
+    assert {(r["n"], r["x"], r["data"], r["100%"]) for r in table[:-1]} == {("-3", "-3.5", "-3", "-3")}
+    objects = json.loads(json_bytes)
+    assert [o["code"] for o in objects[:-1]] == attacks  # the JSON keeps the raw text

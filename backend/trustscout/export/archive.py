@@ -123,6 +123,8 @@ def _readme(slug: str, data: list[Table]) -> str:
         "dataset_description.json  what the dataset is; every column as a variable",
         "codebook.csv              every column: type, unit, allowed values, meaning",
         "data/                     the tables as CSV (UTF-8, header row, empty = missing)",
+        "                          text starting with = + - @ tab or CR gets a ' in front",
+        "                          (so spreadsheets do not run it as a formula)",
         "json/                     the same tables as JSON arrays",
         "",
     ]

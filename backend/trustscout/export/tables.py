@@ -255,7 +255,10 @@ def codebook() -> tuple[Column, ...]:
     return (
         col("table", "string", "Table (data file) the column is in."),
         col("column", "string", "Column name."),
-        col("type", "string", "Value type.", allowed=("string", "integer", "number", "boolean", "datetime", "json")),
+        col("type", "string", "Value type. In the CSV files a string value that begins with =, +, -, @, a tab or a "
+            "carriage return has a single quote (') put in front, so that spreadsheets show it as text instead of "
+            "running it as a formula; the JSON files keep every value exactly as recorded.",
+            allowed=("string", "integer", "number", "boolean", "datetime", "json")),
         col("unit", "string", "Unit of measurement."),
         col("allowed_values", "string", "Allowed values, joined by '|' (empty: any)."),
         col("meaning", "string", "What the column means."),

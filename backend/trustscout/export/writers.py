@@ -5,6 +5,13 @@ without a byte-order mark, a header row, ``,`` separated, ``"`` quoted where nee
 ``\\r\\n`` line ends (RFC 4180); an empty field is a missing value; booleans are
 ``true``/``false``; times are ISO 8601 in UTC (``Z``); nested values are JSON text.
 
+Formula injection (OWASP "CSV Injection"): a spreadsheet runs a cell that begins with
+``=``, ``+``, ``-``, ``@``, a tab or a carriage return as a formula, and text typed by a
+participant can begin so.  In the CSV, a text value of a ``string`` column that begins so
+gets a single quote in front (``'=1+1``), which spreadsheets show as text; numbers (``-3``
+in a numeric column, or a number in a string column), JSON text and the JSON files keep the
+value exactly.
+
 Both files are written in one pass over the rows: each value is formatted by a function
 chosen once per column from its declared type (not by inspecting every value).
 """
@@ -85,6 +92,18 @@ _BOTH = {"datetime": _iso_or_text}
 _BOOL_TEXT: dict[Any, str | None] = {True: "true", False: "false", None: None}
 
 
+#: What makes a spreadsheet read a cell as a formula, and the prefix that makes it text.
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+TEXT_PREFIX = "'"
+
+
+def neutralised(value: Any) -> Any:
+    """A text value that a spreadsheet would run as a formula, made plain text (CSV only)."""
+    if isinstance(value, str) and value.startswith(FORMULA_START):
+        return TEXT_PREFIX + value
+    return value
+
+
 _SEP = "\x00"  # never in encoded JSON: the encoder escapes control characters in strings
 
 
@@ -135,6 +154,7 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
     both_conv = [(i, _BOTH[c.type]) for i, c in enumerate(table.columns) if c.type in _BOTH]
     bool_cols = [i for i, c in enumerate(table.columns) if c.type == "boolean"]
     json_cols = [i for i, c in enumerate(table.columns) if c.type == "json"]
+    text_cols = [i for i, c in enumerate(table.columns) if c.type == "string"]
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\r\n")
     writer.writerow(names)
@@ -163,6 +183,8 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
             v = native[i]
             if v is not None:
                 values[i] = _json_text(v)
+        for i in text_cols:
+            values[i] = neutralised(values[i])
         writerow(values)
         parts.append(dumps(native))
         if n % CHUNK_ROWS == 0:
