@@ -97,13 +97,6 @@ FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 TEXT_PREFIX = "'"
 
 
-def neutralised(value: Any) -> Any:
-    """A text value that a spreadsheet would run as a formula, made plain text (CSV only)."""
-    if isinstance(value, str) and value.startswith(FORMULA_START):
-        return TEXT_PREFIX + value
-    return value
-
-
 _SEP = "\x00"  # never in encoded JSON: the encoder escapes control characters in strings
 
 
@@ -183,8 +176,10 @@ def table_chunks(table: Table) -> Iterator[tuple[bytes, bytes]]:
             v = native[i]
             if v is not None:
                 values[i] = _json_text(v)
-        for i in text_cols:
-            values[i] = neutralised(values[i])
+        for i in text_cols:  # formula injection: see the module docstring
+            v = values[i]
+            if isinstance(v, str) and v.startswith(FORMULA_START):
+                values[i] = TEXT_PREFIX + v
         writerow(values)
         parts.append(dumps(native))
         if n % CHUNK_ROWS == 0:
