@@ -27,7 +27,7 @@ CONFIG_DIR = PROJECT_ROOT / "experiment_configs"
 #: A config (uploaded or pasted) is stored whole or refused: never cut to fit.
 MAX_CONFIG_BYTES = 2 << 20
 TOO_BIG = ("the config is {size:.1f} MB, over the console's limit of 2 MB ({limit:,} bytes); "
-           "shorten it, or load it on the server with `trustscout study load FILE`")
+           "shorten it, or load it on the server with the command: trustscout study load FILE")
 
 
 def _db(request: Request):  # type: ignore[no-untyped-def]
