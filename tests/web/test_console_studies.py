@@ -1,16 +1,97 @@
-"""Loading a config in the console reports what ``trustscout study validate`` reports."""
+"""Loading a study config in the console: a config is stored whole or refused, never cut,
+and its problems are the ones ``trustscout study validate`` reports.
+
+A config over the console's limit (2 MB) is refused with a page naming the limit and
+nothing is stored; one under it is stored whole, up to its last section (``exclusions:``),
+whether uploaded as a file or pasted into the text box.  On SQLite and PostgreSQL.
+"""
 
 from __future__ import annotations
 
 import html
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
+import pytest
+from fastapi.testclient import TestClient
+from sqlalchemy import select
+
+from tests.support.databases import DEMO
 from tests.web.console_support import console_app, login
+from trustscout.store.database import Database
+from trustscout.store.models import Study, StudyVersion
+
+KINDS = [pytest.param("sqlite", id="sqlite"), pytest.param("postgres", id="postgres", marks=pytest.mark.postgres)]
+MB = 1 << 20
+LIMIT_TEXT = "2 MB"
+
+
+def padded_config(size: int, slug: str = "bigdemo") -> str:
+    """The demo study under another slug, grown to ``size`` bytes by comment lines placed
+    just before its last section, ``exclusions:`` (so a cut file would still parse)."""
+    text = DEMO.read_text("utf-8").replace("slug: demo", f"slug: {slug}", 1)
+    head, tail = text.split("\nexclusions:", 1)
+    head, tail = head + "\n", "exclusions:" + tail
+    line = "# " + "padding " * 12 + "\n"
+    need = size - len((head + tail).encode("utf-8"))
+    out = head + (line * (need // len(line) + 1))[: need - 1] + "\n" + tail
+    assert len(out.encode("utf-8")) == size, len(out.encode("utf-8"))
+    return out
+
+
+@pytest.fixture(params=KINDS)
+def app(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[tuple[TestClient, str, str]]:
+    with console_app(tmp_path, request.param) as (client, url):
+        yield client, url, login(client)
+
+
+def _versions(url: str, slug: str) -> list[Any]:
+    db = Database(url)
+    try:
+        with db.read() as s:
+            rows = s.execute(select(StudyVersion.config_json).join(Study, Study.id == StudyVersion.study_id)
+                             .where(Study.slug == slug)).all()
+        return [r[0] for r in rows]
+    finally:
+        db.dispose()
+
+
+def _upload(client: TestClient, csrf: str, text: str) -> Any:
+    return client.post("/console/studies/load", data={"csrf": csrf},
+                       files={"config_file": ("big.yaml", text.encode("utf-8"), "application/x-yaml")},
+                       follow_redirects=False)
+
+
+def _paste(client: TestClient, csrf: str, text: str) -> Any:
+    return client.post("/console/studies/load", data={"csrf": csrf, "yaml_text": text},
+                       files={"config_file": ("", b"", "application/octet-stream")}, follow_redirects=False)
+
+
+@pytest.mark.parametrize("send", [_upload, _paste], ids=["upload", "paste"])
+def test_a_config_over_the_limit_is_refused_with_the_limit_named_and_nothing_stored(app, send) -> None:  # type: ignore[no-untyped-def]
+    client, url, csrf = app
+    r = send(client, csrf, padded_config(int(2.2 * MB)))
+    assert r.status_code == 413
+    assert "text/html" in r.headers["content-type"]
+    assert LIMIT_TEXT in r.text and "nothing was stored" in r.text
+    assert _versions(url, "bigdemo") == []
+
+
+@pytest.mark.parametrize("send", [_upload, _paste], ids=["upload", "paste"])
+def test_a_config_just_under_the_limit_is_stored_whole(app, send) -> None:  # type: ignore[no-untyped-def]
+    client, url, csrf = app
+    r = send(client, csrf, padded_config(2 * MB - 100))
+    assert r.status_code == 303, r.text[:500]
+    assert r.headers["location"] == "/console/studies/bigdemo"
+    [stored] = _versions(url, "bigdemo")
+    assert [e["id"] for e in stored["exclusions"]] == ["attention", "idle", "quiz"]
+
 
 BASE = (Path(__file__).resolve().parents[2] / "experiment_configs" / "wang2016.yaml").read_text(encoding="utf-8")
 
 
-def _upload(client, csrf: str, name: str, body: bytes):  # type: ignore[no-untyped-def]
+def _upload_bytes(client, csrf: str, name: str, body: bytes):  # type: ignore[no-untyped-def]
     return client.post("/console/studies/load", data={"csrf": csrf},
                        files={"config_file": (name, body, "application/x-yaml")}, follow_redirects=False)
 
@@ -21,7 +102,7 @@ def test_an_upload_shows_every_problem_and_refuses_bad_text_with_its_line(tmp_pa
     bad = bad.replace("world_seed: 2016", "world_seed: 2016\nlanguage: ../../../etc/x", 1)
     with console_app(tmp_path) as (client, _url):
         csrf = login(client)
-        page = _upload(client, csrf, "bad.yaml", bad.encode("utf-8"))
+        page = _upload_bytes(client, csrf, "bad.yaml", bad.encode("utf-8"))
         assert page.status_code == 422
         text = html.unescape(page.text)
         assert "The config has 4 problems; nothing was stored." in text
@@ -29,14 +110,14 @@ def test_an_upload_shows_every_problem_and_refuses_bad_text_with_its_line(tmp_pa
         assert "unknown threat 'gunmen'" in text
         assert "unknown language '../../../etc/x'; allowed: en" in text
 
-        latin = _upload(client, csrf, "latin.yaml", BASE.replace("City Office", "Caf\u00e9", 1).encode("latin-1"))
+        latin = _upload_bytes(client, csrf, "latin.yaml", BASE.replace("City Office", "Caf\u00e9", 1).encode("latin-1"))
         assert latin.status_code == 422
         assert "not UTF-8 text (byte 0xe9 on line" in html.unescape(latin.text)
 
         # 10**5 repeated values: refused, and bounded even where it is not (no billion here).
         bomb = "a0: &a0 lol\n" + "".join(
             f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]\n" for i in range(1, 6)) + "title: *a5\n"
-        refused = _upload(client, csrf, "bomb.yaml", bomb.encode())
+        refused = _upload_bytes(client, csrf, "bomb.yaml", bomb.encode())
         assert refused.status_code == 422
         assert "repeat more than 10,000 values" in html.unescape(refused.text)
 

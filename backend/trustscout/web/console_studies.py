@@ -20,15 +20,19 @@ from trustscout.study.conditions import cells
 from trustscout.study.config import ConfigError
 from trustscout.study.config.loader import decode_upload
 from trustscout.study.config.loader import read_text as read_config
+from trustscout.study.config.yaml_text import MAX_CONFIG_BYTES as CONFIG_LIMIT
 from trustscout.web.console_access import Analyst, OwnerForm, Viewer
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
 
 router = APIRouter(prefix=PREFIX, include_in_schema=False)
 CONFIG_DIR = PROJECT_ROOT / "experiment_configs"
-MAX_CONFIG_BYTES = 2 << 20
+#: A config (uploaded or pasted) is stored whole or refused: never cut to fit.
+MAX_CONFIG_BYTES = CONFIG_LIMIT
 #: How long a console preview link can start test sessions.
 PREVIEW_HOURS = 12.0
+TOO_BIG = ("the config is {size:.1f} MB, over the console's limit of 2 MB ({limit:,} bytes); "
+           "shorten it, or load it on the server with the command: trustscout study load FILE")
 
 
 def _db(request: Request):  # type: ignore[no-untyped-def]
@@ -49,28 +53,39 @@ def _server_file(path: str) -> Path:
     return p
 
 
-@router.post("/studies/load", response_class=HTMLResponse)
+def _too_big(size: int) -> str | None:
+    return TOO_BIG.format(size=size / (1 << 20), limit=MAX_CONFIG_BYTES) if size > MAX_CONFIG_BYTES else None
+
+
+# The form parser's limit on a text field is set well above the config limit, so a pasted
+# config just over it is refused with the message above, not by the parser.
+@router.post("/studies/load", response_class=HTMLResponse, form_limits={"max_part_size": 4 * MAX_CONFIG_BYTES})
 async def load(
     request: Request,
     user: Changing,
     config_file: UploadFile | None = None,
     path: Annotated[str, Form(max_length=500)] = "",
-    yaml_text: Annotated[str, Form(max_length=MAX_CONFIG_BYTES)] = "",
+    yaml_text: Annotated[str, Form()] = "",
     filename: Annotated[str, Form(max_length=200)] = "",
     activate: Annotated[str, Form(max_length=5)] = "",
 ) -> Response:
     """Validate and store a config; on errors, show each one in place with the text to fix."""
     text, source = yaml_text, filename or "edited.yaml"
-    problem = None
+    problem = too_big = None
     issues: list[object] = []
-    try:  # the same reading as `trustscout study validate`: 1 MB of UTF-8, errors with lines
+    try:  # the same reading as `trustscout study validate`: 2 MB of UTF-8, errors with lines
         if config_file is not None and config_file.filename:
-            raw = await config_file.read(MAX_CONFIG_BYTES + 1)
             source = Path(config_file.filename).name
-            text = decode_upload(raw, source)
+            size = config_file.size if config_file.size is not None else len(await config_file.read())
+            await config_file.seek(0)
+            problem = too_big = _too_big(size)
+            if problem is None:
+                text = decode_upload(await config_file.read(), source)
         elif path.strip():
             p = _server_file(path.strip())
             text, source = read_config(p), str(p.relative_to(PROJECT_ROOT))
+        else:
+            problem = too_big = _too_big(len(text.encode("utf-8", "surrogatepass")))
     except ConfigError as exc:
         issues = list(exc.issues)
     except ValueError as exc:
@@ -97,8 +112,8 @@ async def load(
 
         issues = [Issue(source, (), None, problem)]
     listing = await run_in_threadpool(access.studies_for, _db(request), user.researcher_id)
-    return render(request, "index.html", status_code=422, studies=listing,
-                  issues=issues, loaded=loaded, yaml_text=text, path=path, filename=source,
+    return render(request, "index.html", status_code=413 if too_big else 422, studies=listing,
+                  issues=issues, loaded=loaded, yaml_text="" if too_big else text, path=path, filename=source,
                   config_dir=str(CONFIG_DIR))
 
 

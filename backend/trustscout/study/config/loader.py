@@ -6,7 +6,7 @@ keys — silently last-one-wins in plain YAML — are reported as errors too.
 
 Every problem of a file is reported in one run: schema errors all at once (pydantic), and
 the checks between sections and of the robot's texts on the nearest valid config (see
-``partial``).  The text is read within the bounds of ``yaml_text`` (1 MB, UTF-8, aliases).
+``partial``).  The text is read within the bounds of ``yaml_text`` (2 MB, UTF-8, aliases).
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def _message(err: Any) -> str:
 
 
 def read_text(path: str | Path) -> str:
-    """A config file's text: at most 1 MB of UTF-8, else ``ConfigError`` naming the file."""
+    """A config file's text: at most 2 MB of UTF-8, else ``ConfigError`` naming the file."""
     p = Path(path)
     try:
         size = p.stat().st_size

@@ -4,7 +4,7 @@ Every way a config comes in — ``trustscout study validate``/``load`` and the c
 upload, paste and server path — goes through ``decode`` and ``compose`` here, so one
 file is refused alike everywhere:
 
-- more than ``MAX_CONFIG_BYTES`` (1 MB) of text;
+- more than ``MAX_CONFIG_BYTES`` (2 MB) of text;
 - bytes that are not UTF-8 (the line of the first bad byte is named);
 - aliases (``*name`` repeating an ``&name`` anchor) that together repeat more than
   ``MAX_ALIAS_VALUES`` values, or an alias inside the value it names.  PyYAML shares
@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-MAX_CONFIG_BYTES = 1_000_000
+MAX_CONFIG_BYTES = 2 << 20  # 2 MiB, the console's upload limit too
 MAX_ALIAS_VALUES = 10_000
 
 
@@ -34,7 +34,7 @@ class TextProblem(ValueError):
 
 def too_big(size: int) -> TextProblem:
     return TextProblem(
-        f"the config is larger than 1 MB (at least {size:,} bytes); at most {MAX_CONFIG_BYTES:,} bytes are accepted"
+        f"the config is larger than 2 MB (at least {size:,} bytes); at most {MAX_CONFIG_BYTES:,} bytes are accepted"
     )
 
 
