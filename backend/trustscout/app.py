@@ -33,11 +33,15 @@ from trustscout.domain.explanation.render import TemplateProblem
 from trustscout.services.errors import Conflict, Forbidden, Invalid, NotFound, Refused
 from trustscout.settings import Settings, get_settings
 from trustscout.store.database import Database
+from trustscout.study.config.yaml_text import MAX_CONFIG_BYTES
 
 log = logging.getLogger("trustscout")
 #: The largest request body the app reads (as nginx's ``client_max_body_size 1m``).  The
 #: largest honest one is a survey of long text answers, far below this.
 MAX_BODY_BYTES = 1_048_576
+#: The console's config upload reads a whole config (up to 2 MB, refused with a page above
+#: that) as a form field or file: its form parser stops at 4 x that, so the body may be as large.
+LARGER_BODIES = {"/console/studies/load": 4 * MAX_CONFIG_BYTES + 65_536}
 OPTIONAL_ROUTERS = ("trustscout.web.participant", "trustscout.web.console", "trustscout.api.researcher")
 
 
@@ -55,7 +59,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="TrustScout", version="1", lifespan=lifespan,
                   description="Human-robot trust experiments. Participant API: docs/participant-api.md")
     app.state.settings = settings
-    app.add_middleware(BodyLimit, max_bytes=MAX_BODY_BYTES)
+    app.add_middleware(BodyLimit, max_bytes=MAX_BODY_BYTES, larger=LARGER_BODIES)
     from trustscout.api.participant import router as participant_api
 
     app.include_router(participant_api)

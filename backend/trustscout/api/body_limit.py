@@ -28,19 +28,23 @@ def too_large(limit: int) -> str:
 
 
 class BodyLimit:
-    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+    """``max_bytes`` for every request, except the paths in ``larger`` (exact path → its own
+    limit): the console's config upload takes a whole config of up to 2 MB as a form."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int, larger: dict[str, int] | None = None) -> None:
         self.app = app
         self.max_bytes = max_bytes
+        self.larger = dict(larger or {})
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        limit = self.max_bytes
+        limit = self.larger.get(scope["path"], self.max_bytes)
         for name, value in scope["headers"]:
             if name == b"content-length":  # the server has checked it is a number
                 if value.isdigit() and int(value) > limit:
-                    await self._refuse(send)
+                    await self._refuse(send, limit)
                     return
                 break
         received = 0
@@ -66,10 +70,10 @@ class BodyLimit:
         except BodyTooLarge:
             if started:
                 raise
-            await self._refuse(send)
+            await self._refuse(send, limit)
 
-    async def _refuse(self, send: Send) -> None:
-        body = dumps_bytes({"detail": too_large(self.max_bytes)})
+    async def _refuse(self, send: Send, limit: int) -> None:
+        body = dumps_bytes({"detail": too_large(limit)})
         await send({"type": "http.response.start", "status": 413,
                     "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
                                 (b"connection", b"close")]})

@@ -1,7 +1,7 @@
 """login_throttle: failed-login counters of unknown emails (throttled like known accounts)
 
-Revision ID: 0009_console_crawl
-Revises: 0002
+Revision ID: 0005
+Revises: 0004
 """
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from collections.abc import Sequence
 import sqlalchemy as sa
 from alembic import op
 
-revision: str = '0009_console_crawl'
-down_revision: str | None = '0002'
+revision: str = '0005'
+down_revision: str | None = '0004'
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
