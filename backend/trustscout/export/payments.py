@@ -20,10 +20,10 @@ from collections.abc import Iterator
 from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 
-from trustscout.services.configs import config_for
-from trustscout.services.errors import NotFound
+from trustscout.errors import NotFound
 from trustscout.store import export_reads as reads
 from trustscout.store.database import Database
+from trustscout.study.versions import config_for
 
 LISTS = ("bonus", "approve", "screen_out")
 

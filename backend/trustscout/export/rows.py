@@ -94,7 +94,7 @@ class Context:
     """What every generator shares: the study's configs, dimensions, scope and scrub lists."""
 
     def __init__(self, s: DbSession, study_id: int, slug: str, scope: reads.Scope) -> None:
-        from trustscout.services.configs import config_for
+        from trustscout.study.versions import config_for
 
         self.s, self.scope = s, scope
         vers = reads.versions(s, study_id)

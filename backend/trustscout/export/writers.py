@@ -16,11 +16,12 @@ import io
 import json
 import json.encoder
 from collections.abc import Iterator
-from datetime import UTC, datetime
+from datetime import datetime
 from operator import itemgetter
 from typing import Any
 
 from trustscout.export.columns import Table
+from trustscout.timestamps import IsoTime, iso
 
 #: Rows per chunk: big enough to amortise, small enough to keep memory flat.
 CHUNK_ROWS = 500
@@ -28,14 +29,6 @@ CHUNK_ROWS = 500
 
 class RawJSON(str):
     """JSON text as stored in the database, copied into both files without a parse."""
-
-
-def iso(value: datetime) -> str:
-    if value.tzinfo is None:  # SQLite hands back naive datetimes; they were written as UTC
-        return value.isoformat() + "Z"
-    if value.utcoffset():
-        value = value.astimezone(UTC)
-    return value.replace(tzinfo=None).isoformat() + "Z"
 
 
 def _json_text(value: Any) -> str:
@@ -71,10 +64,6 @@ def _iso_or_text(v: Any) -> str | None:
     if v is None or isinstance(v, IsoTime):
         return v
     return iso(v)
-
-
-class IsoTime(str):
-    """A timestamp already in ISO 8601 UTC text (read as text from the database)."""
 
 
 #: Per column type, the conversion for the CSV and for the JSON file; ``None`` = as it is

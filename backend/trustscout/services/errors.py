@@ -4,13 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-
-class ServiceError(Exception):
-    pass
-
-
-class NotFound(ServiceError):
-    pass
+from trustscout.errors import NotFound as NotFound  # defined below export, which raises it too
+from trustscout.errors import ServiceError
 
 
 class Conflict(ServiceError):

@@ -20,7 +20,6 @@ from sqlalchemy import JSON, DateTime, Select, Text, and_, cast, select
 from sqlalchemy.orm import Session as DbSession
 from sqlalchemy.sql.elements import Label
 
-from trustscout.export.writers import IsoTime, iso
 from trustscout.store.models import (
     Assignment,
     Condition,
@@ -37,6 +36,7 @@ from trustscout.store.models import (
     StudyVersion,
     SurveyResponse,
 )
+from trustscout.timestamps import IsoTime, iso
 
 BATCH = 1000
 

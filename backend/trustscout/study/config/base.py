@@ -23,6 +23,9 @@ def reading_text(value: object) -> object:
 
 ReadingStr = Annotated[str, BeforeValidator(reading_text)]
 
+#: A field's path in the config, as pydantic reports it: ``("sensors", "camera", "table")``.
+Loc = tuple[str | int, ...]
+
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 

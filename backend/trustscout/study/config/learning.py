@@ -6,15 +6,12 @@ A level of the ``learning`` factor names an entry of ``learning:``; the levels `
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from typing import TYPE_CHECKING, Literal
+from collections.abc import Iterator, Mapping
+from typing import Literal, Protocol
 
 from pydantic import Field
 
-from trustscout.study.config.base import Frozen, Slug
-
-if TYPE_CHECKING:
-    from trustscout.study.config.schema import Loc, StudyConfig
+from trustscout.study.config.base import Frozen, Loc, Slug
 
 BUILT_IN = ("none", "model_based", "model_free")
 TENTHS = [k / 10 for k in range(11)]
@@ -75,7 +72,18 @@ class LearningCfg(Frozen):
     )
 
 
-def learning_cfg(cfg: StudyConfig, level: str) -> LearningCfg:
+class LearningSections(Protocol):
+    """The part of ``schema.StudyConfig`` these functions read: ``schema`` imports this
+    module, so this module names only what it needs instead of importing ``schema`` back."""
+
+    @property
+    def learning(self) -> Mapping[str, LearningCfg]: ...
+
+    @property
+    def sensors(self) -> Mapping[str, object]: ...
+
+
+def learning_cfg(cfg: LearningSections, level: str) -> LearningCfg:
     if level in cfg.learning:
         return cfg.learning[level]
     if level in BUILT_IN:
@@ -83,11 +91,11 @@ def learning_cfg(cfg: StudyConfig, level: str) -> LearningCfg:
     raise KeyError(level)
 
 
-def learning_levels(cfg: StudyConfig) -> tuple[str, ...]:
+def learning_levels(cfg: LearningSections) -> tuple[str, ...]:
     return tuple(dict.fromkeys([*BUILT_IN, *cfg.learning]))
 
 
-def learning_references(cfg: StudyConfig) -> Iterator[tuple[Loc, str]]:
+def learning_references(cfg: LearningSections) -> Iterator[tuple[Loc, str]]:
     for name, lc in cfg.learning.items():
         size = 1
         seen: set[tuple[str, str]] = set()

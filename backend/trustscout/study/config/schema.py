@@ -15,6 +15,7 @@ from pydantic import Field
 from trustscout.domain.explanation.learning_templates import LEARNING_TEMPLATES
 from trustscout.domain.explanation.templates import POMDP_TEMPLATES
 from trustscout.study.config.base import Frozen, Probability, Slug
+from trustscout.study.config.base import Loc as Loc  # re-exported: loader, validation
 from trustscout.study.config.design import DesignCfg, enumerate_cells
 from trustscout.study.config.eligibility import EligibilityCfg
 from trustscout.study.config.flow import FlowCfg
@@ -36,8 +37,6 @@ from trustscout.study.config.robot import (
 from trustscout.study.config.surveys import PlacementsCfg, QuizCfg, SurveyCfg
 from trustscout.study.config.texts import TextsCfg
 from trustscout.study.config.world import MissionCfg, RouteCfg, TownCfg
-
-Loc = tuple[str | int, ...]
 
 #: Factor names with a meaning to the robot; any other factor only labels cells.
 ROLE_FACTORS = ("ability", "explanation", "acknowledgement", "embodiment", "learning")
