@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from trustscout.export import rows, tables
+from trustscout.export import participant_rows, rows, tables
 from trustscout.export.columns import Column, Table
 from trustscout.export.writers import table_chunks
 from trustscout.store import export_reads as reads
@@ -63,15 +63,15 @@ def build_tables(ctx: rows.Context) -> list[Table]:
         return Table(name, description, columns, lambda: gen(ctx))
 
     return [
-        t("participants", "One row per participant: config version, hash, seeds, condition, exclusion flags.", tables.participants(d), rows.participant_rows),
-        t("sessions", "One row per session: status, times, screen, consent, assignment.", tables.sessions(), rows.session_rows),
+        t("participants", "One row per participant: config version, hash, seeds, condition, exclusion flags.", tables.participants(d), participant_rows.participant_rows),
+        t("sessions", "One row per session: status, times, screen, consent, assignment.", tables.sessions(), participant_rows.session_rows),
         t("encounters", "One row per building: readings, belief, values, recommendation, shown text, choice, times, outcome.", tables.encounters(d), rows.encounter_rows),
         t("surveyitems", "Survey item responses, raw, with shown order, reverse-key and check flags.", tables.survey_responses(), rows.survey_rows),
         t("scales", "Scored scales per survey occasion.", tables.scales(), rows.scale_rows),
         t("events", "Page, focus and visibility events.", tables.events(), rows.event_rows),
         t("learningupdates", "The robot's learning update after each building (learning conditions).", tables.learning_updates(), rows.learning_rows),
         t("questions", "On-demand questions asked and the robot's answers.", tables.questions(), rows.question_rows),
-        t("summary", "Wide: one row per participant with the derived measures and scale scores.", tables.summary(d), rows.summary_rows),
+        t("summary", "Wide: one row per participant with the derived measures and scale scores.", tables.summary(d), participant_rows.summary_rows),
     ]
 
 

@@ -94,6 +94,7 @@ def links(base_url: str, slug: str, cfg: StudyConfig | None) -> list[dict[str, s
 def flow(db: Database, slug: str) -> list[tuple[str, int]]:
     """The participant-flow table (real participants): arrived → … → completed, with each
     exclusion rule's count (rules applied as in the export) and withdrawals."""
+    from trustscout.export import participant_rows
     from trustscout.export import rows as export_rows
 
     with db.read() as s:
@@ -106,7 +107,7 @@ def flow(db: Database, slug: str) -> list[tuple[str, int]]:
         scope = export_reads.Scope(study.id, include_withdrawn=True)
         ctx = export_rows.Context(s, study.id, slug, scope)
         excluded: dict[str, int] = {i: 0 for i, _ in ctx.dims.exclusions}
-        for row in export_rows.participant_rows(ctx):
+        for row in participant_rows.participant_rows(ctx):
             for ex_id in excluded:
                 excluded[ex_id] += bool(row.get(f"excl_{ex_id}"))
     real = [r for r in counts if r["kind"] == "real"]
