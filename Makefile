@@ -32,8 +32,11 @@ bench: install
 bench-load: install
 	$(BIN)/python -m bench.load
 
+# Layer contracts (.importlinter) and module size run before mypy: they are the fast checks.
 lint: install
-	$(BIN)/ruff check backend tests bench
+	$(BIN)/ruff check backend tests bench tools
+	$(BIN)/lint-imports --no-logo
+	$(BIN)/python tools/module_size.py backend tests bench tools
 	$(BIN)/mypy --strict backend/trustscout/domain
 
 clean:
