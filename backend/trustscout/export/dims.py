@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from trustscout.study.config.schema import StudyConfig
-from trustscout.study.config.surveys import ItemCfg, SurveyCfg
+from trustscout.study.config.surveys import SCALE_TYPES, ItemCfg, SurveyCfg
 
-SCORED_TYPES = ("likert", "slider", "tlx", "numeric")
+SCORED_TYPES = SCALE_TYPES
 
 
 def scored(item: ItemCfg) -> bool:

@@ -16,7 +16,7 @@ from typing import Any, Generic, TypeVar
 from sqlalchemy.orm import Session as DbSession
 
 from trustscout.export import exclusions
-from trustscout.export.dims import Dims, scale_of, scored
+from trustscout.export.dims import SCORED_TYPES, Dims, scale_of, scored
 from trustscout.export.measures import keyed, scale_score
 from trustscout.export.writers import RawJSON
 from trustscout.store import export_reads as reads
@@ -217,7 +217,7 @@ def survey_rows(ctx: Context) -> Iterator[dict[str, Any]]:
         item = info.item if info else None
         value = scrub(r.get("value"), ctx.ids.get(sid, set()))
         kv = None
-        if item is not None and item.type in ("likert", "slider", "tlx", "numeric") and isinstance(value, int | float) and not isinstance(value, bool):
+        if item is not None and item.type in SCORED_TYPES and isinstance(value, int | float) and not isinstance(value, bool):
             lo, hi = item.bounds()
             kv = keyed(float(value), r["reverse"], lo, hi)
         yield {

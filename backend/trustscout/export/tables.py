@@ -5,6 +5,7 @@ from __future__ import annotations
 from trustscout.export.columns import BOOL, Column, col
 from trustscout.export.dims import Dims
 from trustscout.study.config.recruitment import OUTCOMES
+from trustscout.study.config.surveys import ITEM_TYPES
 
 STATUSES = ("in_progress", "completed", "declined", "screened_out", "withdrawn", "expired")
 ACTIONS = ("gear", "no_gear")
@@ -147,7 +148,7 @@ def survey_responses() -> tuple[Column, ...]:
         MISSION_INDEX,
         col("after_trial", "integer", "For trust probes: the trial_index of the building just before."),
         col("item_id", "string", "Item id."),
-        col("item_type", "string", "Item type.", allowed=("likert", "slider", "tlx", "choice", "numeric", "text", "sensor_estimate", "question")),
+        col("item_type", "string", "Item type.", allowed=(*ITEM_TYPES, "question")),
         col("shown_position", "integer", "Position the item was shown at, 0-based (surveys may shuffle)."),
         col("value", "string", "Raw answer as given (a list as JSON; empty: not answered)."),
         col("reverse_keyed", "boolean", "The item is reverse-keyed.", allowed=BOOL),

@@ -9,13 +9,18 @@ the robot's believed and the true rate at that moment).  A reverse-keyed item is
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 from pydantic import Field, model_validator
 
 from trustscout.study.config.base import Frozen, Slug
 
 ItemType = Literal["likert", "slider", "tlx", "choice", "numeric", "text", "sensor_estimate"]
+#: Every item type, for the export's codebook (declared once, in ``ItemType``).
+ITEM_TYPES: tuple[str, ...] = get_args(ItemType)
+#: Types answered by a number on the item's own scale: they may be reverse-keyed, and the
+#: export keys them and scores them into scales.
+SCALE_TYPES: tuple[str, ...] = ("likert", "slider", "tlx", "numeric")
 Value = str | int | float | bool
 
 
@@ -69,7 +74,7 @@ class ItemCfg(Frozen):
         lo, hi = self.bounds()
         if lo is not None and hi is not None and lo >= hi:
             raise ValueError(f"min {lo:g} must be below max {hi:g}")
-        if self.reverse and t not in ("likert", "slider", "tlx", "numeric"):
+        if self.reverse and t not in SCALE_TYPES:
             raise ValueError("only likert, slider, tlx and numeric items can be reverse-keyed")
         return self
 
