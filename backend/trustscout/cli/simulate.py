@@ -17,10 +17,10 @@ import httpx
 from tqdm import tqdm
 
 from trustscout.cli.common import CommandError, emit_json
+from trustscout.sim import humans
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
 from trustscout.sim.driver import RunSpec, run
-from trustscout.sim.humans import MODEL_NAMES
 from trustscout.sim.server import LocalServer, ServerError
 from trustscout.sim.summary import render, summarise
 
@@ -36,7 +36,7 @@ def register(sub: Any) -> None:
     p.add_argument("--participants", type=int, required=True, help="How many bots in total.")
     p.add_argument("--concurrency", type=int, default=10, help="Bots in a session at once.")
     p.add_argument("--url", help="A running server (default: start one on DATABASE_URL).")
-    p.add_argument("--human-model", choices=MODEL_NAMES, default="follow")
+    p.add_argument("--human-model", choices=tuple(humans.MODELS), default="follow")
     p.add_argument("--p-follow", type=float, default=0.5, help="Follow probability of --human-model random.")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", help="The study YAML, so bots answer attention checks and the quiz as keyed.")

@@ -32,11 +32,11 @@ from __future__ import annotations
 
 import math
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 Choice = Literal["gear", "no_gear"]
-MODEL_NAMES = ("follow", "never", "random", "trust")
 
 
 def other(choice: Choice) -> Choice:
@@ -173,14 +173,19 @@ class TrustDynamic:
         self.history.append(min(1.0, max(0.0, t)))
 
 
+#: Every model by its ``--human-model`` name: a factory given ``--p-follow``.  A new model
+#: is a class above and one line here; ``trustscout simulate`` offers whatever is listed.
+MODELS: dict[str, Callable[[float], HumanModel]] = {
+    "follow": lambda p: AlwaysFollow(),
+    "never": lambda p: NeverFollow(),
+    "random": lambda p: FollowWithProbability(p=p),
+    "trust": lambda p: TrustDynamic(),
+}
+
+
 def make_model(name: str, p: float = 0.5) -> HumanModel:
-    """A fresh model by its CLI name (``follow``, ``never``, ``random``, ``trust``)."""
-    if name == "follow":
-        return AlwaysFollow()
-    if name == "never":
-        return NeverFollow()
-    if name == "random":
-        return FollowWithProbability(p=p)
-    if name == "trust":
-        return TrustDynamic()
-    raise ValueError(f"unknown human model {name!r}; choose one of {', '.join(MODEL_NAMES)}")
+    """A fresh model by its CLI name (a key of ``MODELS``)."""
+    factory = MODELS.get(name)
+    if factory is None:
+        raise ValueError(f"unknown human model {name!r}; choose one of {', '.join(MODELS)}")
+    return factory(p)
