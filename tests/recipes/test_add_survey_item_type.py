@@ -18,9 +18,8 @@ from trustscout.study.config import surveys
 ROOT = Path(__file__).resolve().parents[2]
 #: The recipe's files (ARCHITECTURE.md), relative to the repository.
 RECIPE = {
-    "backend/trustscout/study/config/surveys.py",   # the type's name and shape
+    "backend/trustscout/study/config/surveys.py",   # its name, shape and what the browser is told
     "backend/trustscout/study/answers.py",          # which answers it accepts
-    "backend/trustscout/study/steps.py",            # what the browser is told about it
     "frontend/static/js/survey.js",                 # how the browser draws it
     "backend/trustscout/sim/answers.py",            # how a simulated participant answers it
 }

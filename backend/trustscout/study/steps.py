@@ -37,23 +37,9 @@ def terminal_step(cfg: StudyConfig, kind: str, reason: str | None = None) -> Jso
 
 
 def item_json(item: ItemCfg, sensor_labels: Mapping[str, str]) -> Json:
+    """An item as the browser gets it; what each type adds is ``ItemCfg.client_fields``."""
     out: Json = {"id": item.id, "type": item.type, "prompt": item.prompt, "required": item.required}
-    t = item.type
-    if t == "likert":
-        out.update(points=item.points, anchors=list(item.anchors),
-                   options=[o.model_dump() for o in item.choice_options()])
-    elif t in ("slider", "tlx", "sensor_estimate"):
-        lo, hi = item.bounds()
-        out.update(min=lo, max=hi, step=item.grid(), anchors=list(item.anchors))
-        if t == "sensor_estimate":
-            out.update(sensor=item.sensor, sensor_label=sensor_labels.get(item.sensor or "", item.sensor),
-                       measure=item.measure)
-    elif t == "choice":
-        out.update(options=[o.model_dump() for o in item.choice_options()], multiple=item.multiple)
-    elif t == "numeric":
-        out.update(min=item.min, max=item.max, integer=item.integer, unit=item.unit)
-    elif t == "text":
-        out.update(max_length=item.max_length, multiline=item.multiline)
+    out.update(item.client_fields(sensor_labels))
     return out
 
 

@@ -9,7 +9,8 @@ the robot's believed and the true rate at that moment).  A reverse-keyed item is
 
 from __future__ import annotations
 
-from typing import Literal, get_args
+from collections.abc import Mapping
+from typing import Any, Literal, get_args
 
 from pydantic import Field, model_validator
 
@@ -94,6 +95,28 @@ class ItemCfg(Frozen):
         if self.type == "likert":
             return 1.0
         return 1.0 if self.integer else self.step
+
+    def client_fields(self, sensor_labels: Mapping[str, str]) -> dict[str, Any]:
+        """What the browser needs to draw this type (besides id, type, prompt, required);
+        never the scoring or the checks' expected answers."""
+        t = self.type
+        if t == "likert":
+            return {"points": self.points, "anchors": list(self.anchors),
+                    "options": [o.model_dump() for o in self.choice_options()]}
+        if t in ("slider", "tlx", "sensor_estimate"):
+            lo, hi = self.bounds()
+            out: dict[str, Any] = {"min": lo, "max": hi, "step": self.grid(), "anchors": list(self.anchors)}
+            if t == "sensor_estimate":
+                out.update(sensor=self.sensor, sensor_label=sensor_labels.get(self.sensor or "", self.sensor),
+                           measure=self.measure)
+            return out
+        if t == "choice":
+            return {"options": [o.model_dump() for o in self.choice_options()], "multiple": self.multiple}
+        if t == "numeric":
+            return {"min": self.min, "max": self.max, "integer": self.integer, "unit": self.unit}
+        if t == "text":
+            return {"max_length": self.max_length, "multiline": self.multiline}
+        return {}
 
     def choice_options(self) -> list[OptionCfg]:
         if self.type == "likert":
