@@ -6,7 +6,7 @@ import pytest
 from tests.conftest import TEST_SECRET
 
 from trustscout.cli import main
-from trustscout.services.signing import BadToken, verify_preview
+from trustscout.signing import BadToken, verify_preview
 
 
 def test_a_minted_token_verifies_with_the_servers_secret_only(capsys: pytest.CaptureFixture[str]) -> None:

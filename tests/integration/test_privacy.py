@@ -18,7 +18,7 @@ from tests.conftest import TEST_SECRET
 from tests.support.driver import TERMINAL, Player, follow
 from trustscout.export.archive import archive_chunks
 from trustscout.services import privacy
-from trustscout.services.signing import mint_preview
+from trustscout.signing import mint_preview
 from trustscout.store.database import Database
 from trustscout.store.models import (
     AuditLog,

@@ -27,7 +27,7 @@ from trustscout.api.schemas import (
 from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import participant as flow
 from trustscout.services import studies
-from trustscout.services.signing import server_key
+from trustscout.signing import server_key
 
 router = APIRouter(prefix="/api/v1", tags=["participant"], route_class=StrictJSONRoute)
 ERRORS: dict[int | str, dict[str, Any]] = {

@@ -18,10 +18,10 @@ import httpx
 from tqdm import tqdm
 
 from trustscout.cli.common import CommandError, emit_json
+from trustscout.sim import humans
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.bot import SessionRecord
 from trustscout.sim.driver import RunSpec, run
-from trustscout.sim.humans import MODEL_NAMES
 from trustscout.sim.server import LocalServer, ServerError, local_preview
 from trustscout.sim.summary import render, summarise
 
@@ -40,7 +40,7 @@ def register(sub: Any) -> None:
     p.add_argument("--token", default=os.environ.get("TRUSTSCOUT_SIMULATE_TOKEN"),
                    help="With --url: a simulated-session token minted on that server with "
                    "`trustscout token STUDY --kind simulated` (or TRUSTSCOUT_SIMULATE_TOKEN).")
-    p.add_argument("--human-model", choices=MODEL_NAMES, default="follow")
+    p.add_argument("--human-model", choices=tuple(humans.MODELS), default="follow")
     p.add_argument("--p-follow", type=float, default=0.5, help="Follow probability of --human-model random.")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", help="The study YAML, so bots answer attention checks and the quiz as keyed.")

@@ -25,8 +25,8 @@ def register(sub: Any) -> None:
 
 
 def token(args: argparse.Namespace) -> int:
-    from trustscout.services.signing import mint_preview, server_key
     from trustscout.settings import Settings
+    from trustscout.signing import mint_preview, server_key
 
     if args.condition and args.kind != "test":
         raise CommandError("--condition works with --kind test only")

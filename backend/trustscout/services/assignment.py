@@ -18,7 +18,7 @@ from sqlalchemy.orm import Session as Db
 
 from trustscout.services.configs import config_for
 from trustscout.services.errors import Invalid, NotFound, Refused
-from trustscout.services.signing import keyed_hash
+from trustscout.signing import keyed_hash
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.models import Assignment, Identity, Participant, Session

@@ -17,8 +17,8 @@ from trustscout.services import assignment
 from trustscout.services.context import Ctx, by_token, load, token_hash
 from trustscout.services.errors import Conflict, Invalid, Refused
 from trustscout.services.handlers import HANDLERS
-from trustscout.services.signing import BadToken, verify_preview
 from trustscout.services.stepper import enter, render
+from trustscout.signing import BadToken, verify_preview
 from trustscout.store import repo
 from trustscout.store.database import Database
 from trustscout.store.models import Event, Question, SessionToken

@@ -20,7 +20,7 @@ from sqlalchemy import delete, select
 from sqlalchemy.orm import Session as Db
 
 from trustscout.services.errors import Invalid, NotFound
-from trustscout.services.signing import keyed_hash
+from trustscout.signing import keyed_hash
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.database import Database

@@ -32,8 +32,8 @@ class ServerError(RuntimeError):
 
 def local_preview(study: str, kind: str = "simulated", hours: float = 24.0) -> str:
     """A preview token for a server started with this process's settings (same secret)."""
-    from trustscout.services.signing import mint_preview, server_key
     from trustscout.settings import Settings
+    from trustscout.signing import mint_preview, server_key
 
     return mint_preview(server_key(Settings()), study, kind, hours=hours)
 

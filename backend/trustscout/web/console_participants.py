@@ -11,7 +11,7 @@ from starlette.concurrency import run_in_threadpool
 
 from trustscout.services import console as views
 from trustscout.services import privacy
-from trustscout.services.signing import server_key
+from trustscout.signing import server_key
 from trustscout.web.console_access import Analyst, OwnerForm
 from trustscout.web.console_auth import PREFIX
 from trustscout.web.console_render import render

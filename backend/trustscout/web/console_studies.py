@@ -13,8 +13,8 @@ from starlette.concurrency import run_in_threadpool
 from trustscout.services import access, robot_texts, studies
 from trustscout.services import console as views
 from trustscout.services.errors import Invalid, NotFound
-from trustscout.services.signing import mint_preview, server_key
 from trustscout.settings import PROJECT_ROOT
+from trustscout.signing import mint_preview, server_key
 from trustscout.store import researchers as audit_repo
 from trustscout.study.conditions import cells
 from trustscout.study.config import ConfigError

@@ -9,13 +9,19 @@ the robot's believed and the true rate at that moment).  A reverse-keyed item is
 
 from __future__ import annotations
 
-from typing import Literal
+from collections.abc import Mapping
+from typing import Any, Literal, get_args
 
 from pydantic import Field, model_validator
 
 from trustscout.study.config.base import Frozen, Slug
 
 ItemType = Literal["likert", "slider", "tlx", "choice", "numeric", "text", "sensor_estimate"]
+#: Every item type, for the export's codebook (declared once, in ``ItemType``).
+ITEM_TYPES: tuple[str, ...] = get_args(ItemType)
+#: Types answered by a number on the item's own scale: they may be reverse-keyed, and the
+#: export keys them and scores them into scales.
+SCALE_TYPES: tuple[str, ...] = ("likert", "slider", "tlx", "numeric")
 Value = str | int | float | bool
 
 
@@ -69,7 +75,7 @@ class ItemCfg(Frozen):
         lo, hi = self.bounds()
         if lo is not None and hi is not None and lo >= hi:
             raise ValueError(f"min {lo:g} must be below max {hi:g}")
-        if self.reverse and t not in ("likert", "slider", "tlx", "numeric"):
+        if self.reverse and t not in SCALE_TYPES:
             raise ValueError("only likert, slider, tlx and numeric items can be reverse-keyed")
         return self
 
@@ -89,6 +95,28 @@ class ItemCfg(Frozen):
         if self.type == "likert":
             return 1.0
         return 1.0 if self.integer else self.step
+
+    def client_fields(self, sensor_labels: Mapping[str, str]) -> dict[str, Any]:
+        """What the browser needs to draw this type (besides id, type, prompt, required);
+        never the scoring or the checks' expected answers."""
+        t = self.type
+        if t == "likert":
+            return {"points": self.points, "anchors": list(self.anchors),
+                    "options": [o.model_dump() for o in self.choice_options()]}
+        if t in ("slider", "tlx", "sensor_estimate"):
+            lo, hi = self.bounds()
+            out: dict[str, Any] = {"min": lo, "max": hi, "step": self.grid(), "anchors": list(self.anchors)}
+            if t == "sensor_estimate":
+                out.update(sensor=self.sensor, sensor_label=sensor_labels.get(self.sensor or "", self.sensor),
+                           measure=self.measure)
+            return out
+        if t == "choice":
+            return {"options": [o.model_dump() for o in self.choice_options()], "multiple": self.multiple}
+        if t == "numeric":
+            return {"min": self.min, "max": self.max, "integer": self.integer, "unit": self.unit}
+        if t == "text":
+            return {"max_length": self.max_length, "multiline": self.multiline}
+        return {}
 
     def choice_options(self) -> list[OptionCfg]:
         if self.type == "likert":

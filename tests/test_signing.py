@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from trustscout.services.signing import BadToken, keyed_hash, mint_preview, verify_preview
+from trustscout.signing import BadToken, keyed_hash, mint_preview, verify_preview
 
 KEY = b"k" * 32
 
