@@ -148,7 +148,7 @@ def test_an_id_typed_or_sent_by_the_browser_never_reaches_the_export_even_after_
                quiz_answers=DEMO_QUIZ)
     p.arrive()
     r = client.post("/api/v1/session/events", headers=p.headers, json={"events": [
-        {"type": "page", "data": {"url": f"/s/demo?PROLIFIC_PID={pid.upper()}&SESSION_ID=SE-9F8E7D6C"}}]})
+        {"type": "page", "data": {"pid": pid.upper(), "session": "SE-9F8E7D6C"}}]})  # values <= 64 chars
     assert r.status_code == 204
     _play_typing(p, f"My Prolific id is {pid.upper()}, thanks")
     assert p.step["kind"] == "completion"

@@ -19,6 +19,7 @@ from tests.support.databases import fresh_database, load_config
 from tests.support.server import serving
 from trustscout import cli
 from trustscout.sim import humans
+from trustscout.sim.server import local_preview
 
 
 @dataclass
@@ -43,7 +44,7 @@ def test_a_registered_model_is_offered_and_run_by_simulate(tmp_path: Path, monke
         load_config(url)
         monkeypatch.setenv("DATABASE_URL", url)
         code = cli.main(["simulate", "--study", "demo", "--participants", "3", "--human-model", "cautious",
-                         "--url", srv.url, "--json"])
+                         "--url", srv.url, "--token", local_preview("demo"), "--json"])
     out = capsys.readouterr().out
     assert code == 0, out
     summary = json.loads(out)

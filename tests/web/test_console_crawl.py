@@ -28,6 +28,7 @@ from tests.web.crawl import Visit, crawl
 from trustscout.services import researchers
 from trustscout.sim.answers import AnswerKey
 from trustscout.sim.driver import RunSpec, run
+from trustscout.sim.server import local_preview
 from trustscout.store.database import Database
 from trustscout.store.models import Encounter, Participant, Session
 from trustscout.study.config import load_file
@@ -84,7 +85,8 @@ def played(request: pytest.FixtureRequest, kind: str, tmp_path: Path) -> Iterato
         db.dispose()
         with serving(url, log=tmp_path / "server.log") as srv:
             records = run(RunSpec(url=srv.url, study=slug, participants=BOTS, concurrency=BOTS,
-                                  human_model="random", seed=11), key=AnswerKey.from_config(cfg))
+                                  human_model="random", seed=11, preview=local_preview(slug)),
+                          key=AnswerKey.from_config(cfg))
             assert [r.error for r in records] == [None] * BOTS
             assert all(r.completed for r in records)
             with httpx.Client(base_url=srv.url, timeout=60) as c:

@@ -36,7 +36,7 @@ def load(args: argparse.Namespace) -> int:
     from trustscout.services.errors import Invalid
     from trustscout.study.config.loader import read_text
 
-    text = read_text(args.file)  # 1 MB of UTF-8, or a ConfigError naming the file
+    text = read_text(args.file)  # 2 MB of UTF-8, or a ConfigError naming the file
     db = _db()
     try:
         r = studies.load(db, text, args.file, activate=args.activate, owner=args.owner)

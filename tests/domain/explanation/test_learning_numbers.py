@@ -83,13 +83,18 @@ def test_data_counts_are_the_experience_pooled_with_the_training():
 
 def test_matched_model_states_the_match_count_and_the_chosen_models_rates():
     robot, _ = trained("model_free", n=40)
-    m = robot.matched(KEY).matches  # the texts at a building read the choice made for its readings
+    matched = robot.matched(KEY)  # the texts at a building read the choice made for its readings
+    m = matched.matches
     text = robot.assess(READ, "Bank").explanations["matched_model"]
-    numbers = [int(x) for x in NUM.findall(text)]
+    head, rates = text.split(": ", 1)  # "… as W more buildings: my camera misses …"
+    numbers = [int(x) for x in NUM.findall(head)]
     assert numbers[:2] == [m.count, m.total]
+    if matched.source == "experience":  # the weight the starting model was given, as said
+        assert numbers[2] == matched.weight and f"as {int(matched.weight)} more building" in head
+    numbers = [int(x) for x in NUM.findall(rates)]
     chosen = dict(zip((p.name for p in m.table.problem.parameters), m.chosen, strict=True))
     # "my camera misses … X% … false alarm Y%": miss = 1 − detection rate of the chosen model.
-    assert numbers[2:4] == [frac_percent(float(1 - chosen["camera.detect"])),
+    assert numbers[0:2] == [frac_percent(float(1 - chosen["camera.detect"])),
                             frac_percent(float(chosen["camera.false_alarm"]))]
 
 
@@ -160,3 +165,21 @@ def test_learned_compliance_is_rounded_from_its_counts():
     text = robot.assess(READ, "Bank").explanations["compliance_model"]
     assert text.startswith("I plan my advice on the assumption that you follow it 29% of the time")
     assert "so far you have followed it 47 of 190 times" in text
+
+
+def test_matched_model_names_the_model_it_speaks_from():
+    """Before its advice changes the robot speaks from its starting model and says so; it
+    never claims to have picked "the one that best explains" a grid it did not pick from."""
+    fresh = Robot.fresh(learning_spec("model_free"), 0)
+    assert fresh.matched(KEY).source == "initial"
+    text = fresh.assess(READ, "Bank").explanations["matched_model"]
+    assert "My advice has not changed since we started, so I describe my sensors as I believed at the start:" in text
+    assert "Taking the one" not in text
+    robot, _ = trained("model_free", n=40)
+    matched = robot.matched(KEY)
+    text = robot.assess(READ, "Bank").explanations["matched_model"]
+    if matched.source == "experience":
+        assert "I describe my sensors by what I have found in the buildings I searched" in text
+        assert "Taking the one" not in text
+    else:
+        assert "Taking the one that best explains what I have seen:" in text

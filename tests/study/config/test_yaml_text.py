@@ -82,11 +82,11 @@ def test_a_file_that_is_not_utf8_is_refused_with_its_line(tmp_path):
     assert "not UTF-8 text (byte 0xe9" in issue.message and "save it as UTF-8" in issue.message
 
 
-def test_a_config_over_one_megabyte_is_refused(tmp_path):
-    big = BASE + "# padding\n" * 100_001
+def test_a_config_over_two_megabytes_is_refused(tmp_path):
+    big = BASE + "# padding\n" * 210_000  # 2.1 MB: over the console's and the loader's one limit
     (issue,) = issues_of(big)
-    assert "larger than 1 MB" in issue and "at most 1,000,000 bytes" in issue
+    assert "larger than 2 MB" in issue and "at most 2,097,152 bytes" in issue
     path = tmp_path / "big.yaml"
     path.write_text(big, encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"at most 1,000,000 bytes"):
+    with pytest.raises(ConfigError, match=r"at most 2,097,152 bytes"):
         load_file(path)

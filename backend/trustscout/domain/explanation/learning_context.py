@@ -100,7 +100,11 @@ def policy_changes(now: Mapping[str, Action | None], start: Mapping[str, Action 
     return sum(1 for k, a in now.items() if a is not None and start.get(k) is not None and a != start[k])
 
 
-def matches_context(matches: Matches, model: ObservationModel, reliability: list[dict[str, Any]]) -> dict[str, Any]:
+def matches_context(matches: Matches, model: ObservationModel, reliability: list[dict[str, Any]],
+                    source: str = "grid", weight: float | None = None) -> dict[str, Any]:
+    """``source``: where the model the texts read comes from (``initial``: the starting model,
+    the advice being unchanged; ``experience``: estimated from the robot's counts with the
+    starting model worth ``weight`` buildings; ``grid``: the chosen grid candidate)."""
     labels = {s.id: s.label for s in model.sensors}
     ranges = []
     for p, (lo, hi) in zip(matches.table.problem.parameters, matches.ranges, strict=True):
@@ -118,6 +122,8 @@ def matches_context(matches: Matches, model: ObservationModel, reliability: list
         "exact": matches.exact,
         "disagreements": matches.disagreements,
         "rule": matches.rule,
+        "source": source,
+        "weight": None if weight is None else (int(weight) if float(weight).is_integer() else weight),
         "sensors": reliability,
         "ranges": ranges,
         "chosen": {p.name: percent(float(v)) for p, v in zip(matches.table.problem.parameters, matches.chosen, strict=True)},
@@ -187,7 +193,8 @@ def learning_context(
             "now": {a: one_decimal(v) for a, v in now.items()},
             "start": {a: one_decimal(v) for a, v in start.items()},
         }
-        out["matches"] = matches_context(matched.matches, matched.model, matched.reliability)
+        out["matches"] = matches_context(matched.matches, matched.model, matched.reliability,
+                                         matched.source, matched.weight)
     else:
         out["learned"] = {"mode": ls.mode, "changes": reliability_changes(start_reliability, reliability)}
     return out
