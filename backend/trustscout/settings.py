@@ -11,7 +11,9 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, model_validator
+import re
+
+from pydantic import Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
@@ -35,6 +37,16 @@ class Settings(BaseSettings):
     retry_after_seconds: int = Field(default=2, ge=1)
     static_dir: Path = PROJECT_ROOT / "frontend" / "static"
     templates_dir: Path = PROJECT_ROOT / "frontend" / "templates"
+
+    @field_validator("database_url")
+    @classmethod
+    def _known_database(cls, url: str) -> str:
+        """A misspelt ``DATABASE_URL`` is named at start-up, not deep in SQLAlchemy."""
+        if not re.match(r"^(sqlite|postgresql)(\+[a-z0-9_]+)?://", url):
+            raise ValueError(
+                f"DATABASE_URL must start with sqlite:/// or postgresql+psycopg:// (got {url!r})"
+            )
+        return url
 
     @model_validator(mode="after")
     def _production_secret(self) -> Settings:

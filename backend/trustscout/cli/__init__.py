@@ -11,6 +11,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from pydantic import ValidationError
+
 from trustscout.cli import robot as robot_cmds
 from trustscout.cli import study as study_cmds
 from trustscout.cli.common import CommandError
@@ -55,6 +57,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except CommandError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ValidationError as exc:  # the settings from the environment (DATABASE_URL, TRUSTSCOUT_*)
+        for e in exc.errors():
+            print(f"error: {exc.title}: {e['msg'].removeprefix('Value error, ')}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # `trustscout … | head` is fine
         return 0
