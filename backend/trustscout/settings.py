@@ -7,11 +7,10 @@ production and test refuse to start without a real ``TRUSTSCOUT_SECRET``.  Tests
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
-
-import re
 
 from pydantic import Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
