@@ -121,3 +121,35 @@ def test_an_upload_shows_every_problem_and_refuses_bad_text_with_its_line(tmp_pa
         assert refused.status_code == 422
         assert "repeat more than 10,000 values" in html.unescape(refused.text)
 
+
+
+# A config whose value no reader can hold: a YAML escape making a lone surrogate or a NUL,
+# a whole number past 2**53 (or past Python's 4,300 digits), a number that is not finite.
+# Each was a 500 (UnicodeEncodeError hashing the config, OverflowError / decimal
+# InvalidOperation in the checks, ValueError reading the digits); each must be a 422 page
+# naming the line, with nothing stored.
+UNHOLDABLE = {
+    "lone surrogate": ('title: Scouting the town with a robot', 'title: "Scouting \\ud800"', "lone surrogate"),
+    "surrogate pair escape": ('title: Scouting the town with a robot', 'title: "Go \\ud83d\\ude00"', "lone surrogate"),
+    "nul": ('title: Scouting the town with a robot', 'title: "Scouting\\0town"', "NUL character"),
+    "huge whole number": ("compliance: 1.0", "compliance: " + "9" * 400, "too large"),
+    "digits beyond Python's limit": ("gear_minutes: 3", "gear_minutes: " + "9" * 5000, "too large"),
+    "infinite reward": ("gear_minutes: 3", "gear_minutes: .inf", "not finite"),
+    "overflowing float": ("injury_minutes: 4", "injury_minutes: 1.0e+400", "not finite"),
+}
+
+
+@pytest.mark.parametrize("case", list(UNHOLDABLE), ids=list(UNHOLDABLE))
+def test_a_config_value_nothing_can_hold_is_a_problem_on_its_line_not_a_crash(app, case) -> None:  # type: ignore[no-untyped-def]
+    client, url, csrf = app
+    old, new, message = UNHOLDABLE[case]
+    text = DEMO.read_text("utf-8").replace("slug: demo", "slug: oddvalues", 1)
+    assert old in text
+    line = text.split(old)[0].count("\n") + 1
+    for send in (_paste, _upload):
+        r = send(client, csrf, text.replace(old, new, 1))
+        assert r.status_code == 422, (r.status_code, r.text[:300])
+        page = html.unescape(r.text)
+        assert "nothing was stored" in page
+        assert message in page and f":{line}" in page
+    assert _versions(url, "oddvalues") == []

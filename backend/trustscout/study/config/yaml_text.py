@@ -11,17 +11,26 @@ file is refused alike everywhere:
   the repeated value, but every later reader (the line map, pydantic) walks it in full,
   so ten lines of nested aliases (the "billion laughs") would otherwise take gigabytes.
   The count is made as each alias is read, with the size of each anchored value
-  memoised, so refusing a bomb costs time linear in its text.
+  memoised, so refusing a bomb costs time linear in its text;
+- values nothing downstream can hold: a text with a NUL character or a lone surrogate
+  (YAML escapes such as ``"\\0"``, ``"\\ud800"``), a number that is not finite
+  (``.inf``, ``.nan``, ``1.0e+400``) or a whole number beyond ±2**53 — each refused with
+  its line, as a problem of the config, not a crash of whoever reads it.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from typing import Any
 
 import yaml
 
 MAX_CONFIG_BYTES = 2 << 20  # 2 MiB, the console's upload limit too
 MAX_ALIAS_VALUES = 10_000
+#: The largest whole number a config may hold (what a browser, JSON and a float hold exactly).
+MAX_WHOLE = 2**53
+_UNSTORABLE = re.compile("[\x00\ud800-\udfff]")
 
 
 class TextProblem(ValueError):
@@ -91,6 +100,30 @@ class BoundedLoader(yaml.SafeLoader):
         finally:
             self._open.pop()
 
+    def construct_scalar(self, node: Any) -> Any:
+        value = super().construct_scalar(node)
+        if isinstance(value, str) and _UNSTORABLE.search(value):
+            raise TextProblem("a text may not contain a NUL character (\\0) or a lone surrogate "
+                              "(\\ud800-\\udfff); write the character itself", node.start_mark.line + 1)
+        return value
+
+    def construct_yaml_int(self, node: Any) -> Any:
+        try:
+            value = super().construct_yaml_int(node)
+        except ValueError:  # more digits than Python converts
+            value = None
+        if value is None or abs(value) > MAX_WHOLE:
+            raise TextProblem(f"the number {str(node.value)[:30]} is too large: whole numbers may be "
+                              f"at most {MAX_WHOLE:,} either way", node.start_mark.line + 1)
+        return value
+
+    def construct_yaml_float(self, node: Any) -> Any:
+        value = super().construct_yaml_float(node)
+        if not math.isfinite(value):
+            raise TextProblem(f"the number {str(node.value)[:30]} is not finite: write an ordinary number",
+                              node.start_mark.line + 1)
+        return value
+
     def _size(self, node: yaml.Node) -> int:
         """Values in ``node`` with its aliases expanded (memoised: shared values count once to compute)."""
         known = self._sizes.get(id(node))
@@ -109,6 +142,10 @@ class BoundedLoader(yaml.SafeLoader):
                     break
         self._sizes[id(node)] = total
         return total
+
+
+BoundedLoader.add_constructor("tag:yaml.org,2002:int", BoundedLoader.construct_yaml_int)
+BoundedLoader.add_constructor("tag:yaml.org,2002:float", BoundedLoader.construct_yaml_float)
 
 
 def compose(text: str) -> tuple[yaml.Node | None, Any]:
