@@ -160,3 +160,23 @@ def test_the_researcher_api_has_the_same_body_limit_and_never_a_500(client: http
         hostile = client.request("GET", path, content=b'{"x": NaN, "y": "\\ud800"}',
                                  headers={"Content-Type": "application/json"})
         assert 400 <= hostile.status_code < 500 and hostile.json()["detail"]
+
+
+def test_a_request_field_of_the_wrong_json_type_is_refused_not_converted(client: httpx.Client, rows: RowCounter) -> None:
+    """``"seq": "3"`` or ``true``, a screen ``"1400"`` wide, ``"test": "false"``: each was
+    quietly converted (pydantic's lax mode) and taken as the number or flag it resembles."""
+    p = _at(client, "wrong-types", "encounter")
+    honest = p.payload(p.step, follow)
+    seq = p.step["seq"]
+    for wrong in (str(seq), True if seq == 1 else float(seq)):
+        body = _refused(rows, lambda w=wrong: client.post(
+            "/api/v1/session/steps", headers=p.headers, json={"seq": w, "kind": p.step["kind"], "payload": honest}))
+        assert body["detail"][0]["loc"] == ["body", "seq"]
+    asked = _refused(rows, lambda: client.post("/api/v1/session/questions", headers=p.headers,
+                                               json={"seq": str(seq), "question": "x", "client_time": 1}))
+    assert asked["detail"][0]["loc"] == ["body", "seq"]
+    for field, value in (("screen", {"width": "1400", "height": 900}), ("test", "false"), ("study", 5)):
+        arrival = _refused(rows, lambda f=field, v=value: client.post(
+            "/api/v1/sessions", json={"study": "demo", "params": {"label": "wrong-types"}, f: v}))
+        assert arrival["detail"][0]["loc"][:2] == ["body", field]
+    assert p.advance(follow)["kind"] == "outcome"  # the honest submission still goes through

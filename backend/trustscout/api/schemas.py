@@ -24,7 +24,8 @@ ClientMs = Annotated[float, Field(ge=0, le=MAX_CLOCK_MS, allow_inf_nan=False)]
 
 
 class Closed(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # strict: a field of another JSON type is refused, not converted ("1" or true is no seq)
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 class Screen(Closed):
