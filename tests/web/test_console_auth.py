@@ -216,3 +216,19 @@ def test_an_unknown_email_is_answered_exactly_like_a_known_one(kind: str, tmp_pa
     for seq in (known, unknown):
         assert 500 < int(seq[2][1] or 0) <= 600 and "Too many failed attempts: wait" in seq[2][2]
         assert 1700 < int(seq[5][1] or 0) <= 1800 and "locked" in seq[5][2]
+
+
+@pytest.mark.parametrize("kind", ["sqlite", pytest.param("postgres", marks=pytest.mark.postgres)])
+def test_an_email_with_a_nul_character_gets_the_login_page_on_both_databases(tmp_path: Path, kind: str) -> None:
+    """PostgreSQL cannot hold a NUL character: the lookup failed and the browser got a JSON
+    error where SQLite answers the login page; now both answer "Wrong email or password."."""
+    with console_app(tmp_path, kind) as (client, _url):
+        token = CSRF.search(client.get("/console/login").text).group(1)  # type: ignore[union-attr]
+        for email in (f"{EMAIL}\x00", "nobody\x00@x.org"):
+            r = client.post("/console/login", data={"email": email, "password": PASSWORD, "csrf": token},
+                            follow_redirects=False)
+            assert r.status_code == 401, r.text[:300]
+            assert "text/html" in r.headers["content-type"]
+            assert "Wrong email or password." in r.text
+            assert "ts_console" not in r.cookies
+        login(client)  # the real account is not locked or slowed by them

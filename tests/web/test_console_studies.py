@@ -153,3 +153,13 @@ def test_a_config_value_nothing_can_hold_is_a_problem_on_its_line_not_a_crash(ap
         assert "nothing was stored" in page
         assert message in page and f":{line}" in page
     assert _versions(url, "oddvalues") == []
+
+
+def test_a_file_name_with_a_nul_character_does_not_refuse_a_good_config(app) -> None:  # type: ignore[no-untyped-def]
+    """The name is only a label: PostgreSQL refused the whole (valid) config for it."""
+    client, url, csrf = app
+    text = DEMO.read_text("utf-8").replace("slug: demo", "slug: oddname", 1)
+    r = client.post("/console/studies/load", data={"csrf": csrf, "yaml_text": text, "filename": "mine\x00.yaml"},
+                    follow_redirects=False)
+    assert r.status_code == 303, r.text[:300]
+    assert len(_versions(url, "oddname")) == 1

@@ -117,6 +117,9 @@ def authenticate(db: Database, email: str, password: str, policy: LoginPolicy = 
                  now: datetime | None = None) -> Login:
     now = now or utcnow()
     typed = email.strip()[:320]
+    if "\x00" in typed:  # no account can have it, and PostgreSQL cannot even look it up
+        _verify(_DUMMY, password)  # as long as any other wrong login
+        return Login(False, reason="bad_credentials")
     with db.write() as s:
         r = repo.by_email(s, typed, for_update=True)
         counter: Researcher | LoginThrottle = r if r is not None else repo.throttle(s, typed.lower())

@@ -53,6 +53,11 @@ def _server_file(path: str) -> Path:
     return p
 
 
+def _label(name: str) -> str:
+    """A file name as a label only: without control characters (PostgreSQL holds no NUL)."""
+    return "".join(ch for ch in name if ch >= " " and ch != "\x7f").strip()
+
+
 def _too_big(size: int) -> str | None:
     return TOO_BIG.format(size=size / (1 << 20), limit=MAX_CONFIG_BYTES) if size > MAX_CONFIG_BYTES else None
 
@@ -70,12 +75,12 @@ async def load(
     activate: Annotated[str, Form(max_length=5)] = "",
 ) -> Response:
     """Validate and store a config; on errors, show each one in place with the text to fix."""
-    text, source = yaml_text, filename or "edited.yaml"
+    text, source = yaml_text, _label(filename) or "edited.yaml"
     problem = too_big = None
     issues: list[object] = []
     try:  # the same reading as `trustscout study validate`: 2 MB of UTF-8, errors with lines
         if config_file is not None and config_file.filename:
-            source = Path(config_file.filename).name
+            source = _label(Path(config_file.filename).name) or "uploaded.yaml"
             size = config_file.size if config_file.size is not None else len(await config_file.read())
             await config_file.seek(0)
             problem = too_big = _too_big(size)
