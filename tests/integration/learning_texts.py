@@ -60,7 +60,7 @@ def check_learned_text(text: str, mode: str, hand: HandRobot, change: dict[str, 
         after[first], before[first], after[second], before[second]), text
     flipped = (change["before"]["gear"] >= change["before"]["no_gear"]) != (
         change["after"]["gear"] >= change["after"]["no_gear"])
-    assert ("From now on I will recommend" in text) == flipped, text
+    assert ("The next time my sensors read like this, I will recommend" in text) == flipped, text
 
 
 def check_asked(answer: str, mode: str, hand: HandRobot, enc: Any) -> None:

@@ -216,6 +216,7 @@ class Robot:
             context["risk"] = {"chance": data.get("chance") if pooled else None}
             if pooled:  # Q(ω, ·) = α·b̃: the belief its values are conditioned on
                 context["q"]["belief_none"] = data["p_none"]
+                context["q"]["belief_none_text"] = data["p_none_text"]
         ids = tuple(
             t for t in self.spec.explainer.ids() if t not in AFTER_OUTCOME and renderable(t, mode)
         )

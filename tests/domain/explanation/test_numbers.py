@@ -9,6 +9,7 @@ from itertools import product
 import pytest
 from hypothesis import given, settings
 from tests.support.models import SENSORS, THREATS, frac_percent, models, priors, spec
+from tests.support.texts import CHANCE, says_chance
 
 from trustscout.domain.robot import Robot
 
@@ -37,8 +38,12 @@ def test_confidence_and_outcome_likelihood_state_the_belief(obs):
     a = robot.assess(obs, "Library")
     b = exact_posterior(robot.spec.threats.prior, robot.model, obs)
     safe = a.recommendation == "no_gear"
-    assert numbers(a.explanations["S"]) == [frac_percent(b["none"] if safe else 1 - b["none"])]
-    assert numbers(a.explanations["P"]) == [frac_percent(1 - b["none"])]
+    # A chance that rounds to 100% or 0% without being certain is said "more than 99%" /
+    # "less than 1%" (all three sensors positive: P(none) is about 1e-4).
+    conf = re.search(r"I am " + CHANCE + " confident", a.explanations["S"])
+    p = re.search(r"there is an? " + CHANCE + " chance", a.explanations["P"])
+    assert conf and says_chance(conf[1], Fraction(b["none"] if safe else 1 - b["none"]))
+    assert p and says_chance(p[1], Fraction(1 - b["none"]))
     assert ("safe" in a.explanations["S"]) == safe
 
 

@@ -3,7 +3,9 @@
 Keys a template may use (also the sample context researchers' overrides are checked on):
 
 ``building``, ``recommendation`` (``gear``/``no_gear``), ``safe``, ``confidence`` (percent
-of P(none) when safe, of 1 − P(none) when dangerous), ``p_threat``, ``belief`` (threat →
+of P(none) when safe, of 1 − P(none) when dangerous), ``p_threat``, ``confidence_text``,
+``p_threat_text``, ``p_none_text`` (the same chances as said: "37%", "more than 99%",
+"less than 1%"), ``belief`` (threat →
 percent), ``readings`` (list of ``sensor``, ``label``, ``reading``, ``phrase``,
 ``positive``), ``sensors`` (believed reliability: ``label``, ``detects_label``, ``miss``,
 ``false_alarm``, ``detect``), ``route`` (``reason``), ``threshold``,
@@ -110,6 +112,10 @@ def assessment_context(
         "safe": safe,
         "confidence": percent(p_none if safe else p_threat),
         "p_threat": percent(p_threat),
+        # The same chances as said: never "100%"/"0%" for a chance that is not 1 or 0.
+        "confidence_text": chance_phrase(p_none if safe else p_threat),
+        "p_threat_text": chance_phrase(p_threat),
+        "p_none_text": chance_phrase(p_none),
         "risk": {"chance": risk},
         "belief": {t: percent(p) for t, p in shown.items()},
         "readings": [

@@ -178,4 +178,5 @@ def data_context(
         else:
             out["chance"] = chance_phrase(chance)
             out["p_none"] = percent(1 - chance)
+            out["p_none_text"] = chance_phrase(1 - chance)
     return out

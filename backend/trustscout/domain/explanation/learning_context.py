@@ -165,7 +165,8 @@ def learning_context(
     rec = decision.recommendation
     seen = learning.get("compliance_seen", {})
     out: dict[str, Any] = {
-        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT]},
+        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT],
+              "belief_none_text": base["p_none_text"]},
         "readings_clause": readings_clause(base["readings"]),
         "why_not": {"other": other(rec)},
         "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),

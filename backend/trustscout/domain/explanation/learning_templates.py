@@ -29,8 +29,8 @@ _REC = "{{ 'protective gear' if recommendation == 'gear' else 'going in without 
 LEARNING_TEMPLATES: Final[dict[str, str]] = {
     "Q": "I currently estimate that " + _Q_CLAUSE + ".",
     "Q_belief": (
-        "I currently estimate that " + _Q_CLAUSE + " when there is a {{ q.belief_none }}% chance "
-        "that there is no threat."
+        "I currently estimate that " + _Q_CLAUSE + " when there is {{ q.belief_none_text | article }} "
+        "chance that there is no threat."
     ),
     "Q_readings": (
         "I currently estimate that " + _Q_CLAUSE + " when {{ readings_clause }}."
@@ -53,9 +53,9 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "{% else %}I recommend " + _REC +
         "{% if data.against %}: although "
         "{% if data.threat_present == 0 %}there was no threat "
-        "{{ 'the one time' if data.visits == 1 else 'on any of the ' ~ data.visits ~ ' occasions' }}"
+        "{{ 'the one time' if data.visits == 1 else 'on either of the 2 occasions' if data.visits == 2 else 'on any of the ' ~ data.visits ~ ' occasions' }}"
         "{% elif data.threat_present == data.visits %}a threat was there "
-        "{{ 'the one time' if data.visits == 1 else 'all ' ~ data.visits ~ ' times' }}"
+        "{{ 'the one time' if data.visits == 1 else 'both times' if data.visits == 2 else 'all ' ~ data.visits ~ ' times' }}"
         "{% else %}a threat was there {{ data.threat_present }} of the {{ data.visits }} times"
         "{% endif %} my sensors read like this"
         "{% elif safe and data.threat_present == 0 %}, because not once (out of "
@@ -104,8 +104,12 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "{% else %}Taking the one "
         "{{ 'closest to what I believed at the start' if matches.rule == 'closest_to_prior' "
         "else 'that best explains what I have seen' }}: {% endif %}"
+        # The rates as ``O`` states them, the other threats' false alarms included.
         "{% for s in matches.sensors %}{{ 'my' if loop.first else 'My' }} {{ s.label }} misses {{ s.detects_label }} {{ s.miss }}% "
-        "of the time and raises a false alarm {{ s.false_alarm }}% of the time. {% endfor %}"
+        "of the time and raises a false alarm {{ s.false_alarm }}% of the time"
+        "{% if s.other_alarms %} when nothing dangerous is there"
+        "{% for o in s.other_alarms %}{{ ' and ' if loop.last else ', ' }}{{ o.false_alarm }}% "
+        "when {{ o.threat_label }} are there{% endfor %}{% endif %}. {% endfor %}"
         "{% for r in matches.ranges %}{% if r.agreed %}All of them agree that my {{ r.label }}'s "
         "{{ r.rate_label }} is {{ r.low }}%. {% else %}They differ on my {{ r.label }}'s "
         "{{ r.rate_label }}, from {{ r.low }}% to {{ r.high }}%. {% endif %}{% endfor %}"
@@ -120,7 +124,7 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "because I recommend " + _REC + " whatever I believe about a building."
         "{% else %}I did not recommend "
         "{{ 'going in without protective gear' if recommendation == 'gear' else 'protective gear' }} "
-        "because I think the chance of a threat here is {{ p_threat }}%, and I recommend "
+        "because I think the chance of a threat here is {{ p_threat_text }}, and I recommend "
         "protective gear when it is {{ 'at least' if threshold_gear_above else 'at most' }} "
         "{{ threshold }}%.{% endif %}"
     ),
@@ -146,9 +150,11 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "{% if update.counterfactual %}, and "
         "{{ 'going in without it' if update.action == 'gear' else 'protective gear' }} "
         "{{ update.after[update.other] }} points (it was {{ update.before[update.other] }}){% endif %}."
-        "{% if update.policy_changed %} From now on I will recommend "
+        # Only a building read like this one moves these values, so the next such building
+        # gets this advice; "from now on" would promise more than a learning robot keeps.
+        "{% if update.policy_changed %} The next time my sensors read like this, I will recommend "
         "{{ 'protective gear' if update.policy_after == 'gear' else 'going in without protective gear' }}"
-        " when my sensors read like this.{% endif %}"
+        ".{% endif %}"
         "{% elif update.changes %}Now that I know what was in the {{ outcome.building }}: "
         "{% for c in update.changes %}my {{ c.label }} "
         "{% if c.kind == 'miss' %}misses {{ c.detects_label }}{% else %}raises a false alarm{% endif %}"

@@ -21,6 +21,7 @@ from trustscout.domain.explanation.bounds import (
     BoundExceeded,
     Budget,
 )
+from trustscout.domain.explanation.data_context import with_article
 
 
 def _sentence(text: str) -> str:
@@ -31,6 +32,7 @@ def _sentence(text: str) -> str:
 def _environment() -> BoundedEnvironment:
     env = BoundedEnvironment(undefined=StrictUndefined, autoescape=False)
     env.add_filter("sentence", _sentence)
+    env.add_filter("article", with_article)  # "a 37%", "an 86%", "a more than 99%"
     return env
 
 

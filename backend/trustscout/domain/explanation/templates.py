@@ -19,7 +19,7 @@ POMDP_TEMPLATES: Final[dict[str, str]] = {
         "{% if safe %}I think it is safe.{% else %}I think it is dangerous.{% endif %}"
     ),
     "S": (
-        "I am {{ confidence }}% confident that the {{ building }} is "
+        "I am {{ confidence_text }} confident that the {{ building }} is "
         "{{ 'safe' if safe else 'dangerous' }}."
     ),
     "A": (
@@ -29,8 +29,8 @@ POMDP_TEMPLATES: Final[dict[str, str]] = {
         "{% else %}I went to the {{ building }}, the next building on our route.{% endif %}"
     ),
     "P": (
-        "If you enter the {{ building }} without protective gear, there is a {{ p_threat }}% "
-        "chance that you will be injured."
+        "If you enter the {{ building }} without protective gear, there is "
+        "{{ p_threat_text | article }} chance that you will be injured."
     ),
     "Omega": (
         "{% for r in readings %}{{ r.phrase | sentence }}. {% endfor %}"
