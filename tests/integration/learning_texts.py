@@ -13,12 +13,12 @@ from typing import Any
 
 from tests.integration.learning_reference import HandRobot, cost, rates
 
-MB_LEARNED = re.compile(r"my ([\w ]+?) (misses [\w ]+?|raises a false alarm) (\d+)% of the time \(it was (\d+)%\)")
+MB_LEARNED = re.compile(r"my ([\w ]+?) (misses [\w ]+?|raises a false alarm) (\d+)% of the time(?: when nothing dangerous is there)? \(it was (\d+)%\)")
 MF_LEARNED = re.compile(
     r"I expect (protective gear|going in without protective gear) to cost (-?[\d.]+) points when my "
     r"sensors read like this \(it was (-?[\d.]+)\), and (?:going in without it|protective gear) "
     r"(-?[\d.]+) points \(it was (-?[\d.]+)\)\.")
-MB_ASKED = re.compile(r"My ([\w ]+?) (misses [\w ]+?|raises a false alarm) (\d+)% of the time, (up|down) from (\d+)%")
+MB_ASKED = re.compile(r"My ([\w ]+?) (misses [\w ]+?|raises a false alarm) (\d+)% of the time(?: when nothing dangerous is there)?, (up|down) from (\d+)%")
 MF_ASKED = re.compile(
     r"(?:has not yet changed my advice for any combination of sensor readings|has changed my advice for (\d+) of the (\d+) "
     r"combinations of sensor readings(, including this one)?)\. When my sensors read like this I now "

@@ -90,3 +90,20 @@ def test_matched_model_states_the_sensor_rates_o_states() -> None:
             assert lowered in said, (where, s, matched)
         checked += "when nothing dangerous is there" in o
     assert checked > 0  # the learned model keeps other threats' rows apart
+
+
+def test_a_learned_false_alarm_rate_names_the_rows_o_names() -> None:
+    """``mb_pomdp_ack``: after the Clinic's NBC false alarm O says "9% of the time when nothing
+    dangerous is there and 5% when armed gunmen are there"; the learned text and the on-demand
+    learned_update must not call the 9% the sensor's false-alarm rate without that qualifier."""
+    walk = list(preview_walk(RL, find_cell(RL, "mb_pomdp_ack")))
+    at = {w: (a, r) for w, _, a, r in walk}
+    learned = at["rl_transparency/mb_pomdp_ack/mission1/3"][1].texts["learned"]
+    assert learned == ("Now that I know what was in the Clinic: my NBC sensor raises a false alarm 9% of the "
+                       "time when nothing dangerous is there (it was 5%)."), learned
+    after, _ = at["rl_transparency/mb_pomdp_ack/mission1/4"]
+    assert ("raises a false alarm 9% of the time when nothing dangerous is there and 5% when armed gunmen "
+            "are there") in after.explanations["O"]
+    assert after.explanations["learned_update"] == (
+        "My NBC sensor raises a false alarm 9% of the time when nothing dangerous is there, up from 5% when "
+        "we started."), after.explanations["learned_update"]

@@ -32,3 +32,15 @@ def test_every_shipped_study_tells_the_participant_what_injures_them(path):
     # The robot's own texts speak of injury in the same words (never "hurt").
     for tid, source in explainer(cfg).sources.items():
         assert not re.search(r"\bhurt\b", source), tid
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=[p.stem for p in CONFIGS])
+def test_every_question_a_participant_can_ask_is_labelled_in_words(path):
+    """The button of an on-demand text shows its label; ``mf_pomdp`` showed "matched_model"."""
+    cfg = load_file(path)
+    asked = {t for s in cfg.explanation_sets.values() for t in s.on_demand}
+    for tid in sorted(asked):
+        label = cfg.texts.question_label(tid)
+        assert label != tid and label[:1].isupper() and label.endswith("?"), (path.stem, tid, label)
+    if path.stem == "rl_transparency":
+        assert {"matched_model", "learned_update"} <= asked

@@ -73,8 +73,10 @@ def reliability_changes(before: list[dict[str, Any]], after: list[dict[str, Any]
     for b, a in zip(before, after, strict=True):
         for kind in ("miss", "false_alarm"):
             if b[kind] != a[kind]:
+                # ``O`` names the rate on "nothing dangerous" as such where other rows differ.
                 out.append({"label": a["label"], "detects_label": a["detects_label"], "kind": kind,
-                            "before": b[kind], "after": a[kind]})
+                            "before": b[kind], "after": a[kind],
+                            "qualified": kind == "false_alarm" and bool(a.get("other_alarms"))})
     return out
 
 

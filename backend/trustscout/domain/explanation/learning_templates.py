@@ -88,7 +88,8 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "my sensors."
         "{% else %}{% for c in learned.changes %}My {{ c.label }} "
         "{% if c.kind == 'miss' %}misses {{ c.detects_label }}{% else %}raises a false alarm{% endif %} "
-        "{{ c.after }}% of the time, {{ 'up' if c.after > c.before else 'down' }} from "
+        "{{ c.after }}% of the time{{ ' when nothing dangerous is there' if c.qualified else '' }}, "
+        "{{ 'up' if c.after > c.before else 'down' }} from "
         "{{ c.before }}% when we started. {% endfor %}{% endif %}"
     ),
     "matched_model": (
@@ -158,7 +159,8 @@ LEARNING_TEMPLATES: Final[dict[str, str]] = {
         "{% elif update.changes %}Now that I know what was in the {{ outcome.building }}: "
         "{% for c in update.changes %}my {{ c.label }} "
         "{% if c.kind == 'miss' %}misses {{ c.detects_label }}{% else %}raises a false alarm{% endif %}"
-        " {{ c.after }}% of the time (it was {{ c.before }}%){{ '.' if loop.last else '; ' }}"
+        " {{ c.after }}% of the time{{ ' when nothing dangerous is there' if c.qualified else '' }}"
+        " (it was {{ c.before }}%){{ '.' if loop.last else '; ' }}"
         "{% endfor %}"
         "{% else %}Now that I know what was in the {{ outcome.building }}, I have added it to "
         "what I know; the rates I give my sensors have not moved by a whole percent.{% endif %}"

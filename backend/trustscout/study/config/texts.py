@@ -27,6 +27,13 @@ DEFAULT_QUESTION_LABELS: dict[str, str] = {
     "policy_belief": "When do you recommend gear?",
     "data": "What have you seen so far?",
     "counterfactual": "What would change your mind?",
+    # Without a label the button would show the template id itself ("matched_model").
+    "matched_model": "How do you describe your sensors?",
+    "Q": "How much better is this choice?",
+    "Q_belief": "How much better is this choice?",
+    "Q_readings": "How much better is this choice?",
+    "compliance_model": "What do you expect me to do?",
+    "A": "Why did you go to this building?",
 }
 
 DEFAULT_UI: dict[str, str] = {
