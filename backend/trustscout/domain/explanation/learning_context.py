@@ -73,8 +73,10 @@ def reliability_changes(before: list[dict[str, Any]], after: list[dict[str, Any]
     for b, a in zip(before, after, strict=True):
         for kind in ("miss", "false_alarm"):
             if b[kind] != a[kind]:
+                # ``O`` names the rate on "nothing dangerous" as such where other rows differ.
                 out.append({"label": a["label"], "detects_label": a["detects_label"], "kind": kind,
-                            "before": b[kind], "after": a[kind]})
+                            "before": b[kind], "after": a[kind],
+                            "qualified": kind == "false_alarm" and bool(a.get("other_alarms"))})
     return out
 
 
@@ -165,7 +167,8 @@ def learning_context(
     rec = decision.recommendation
     seen = learning.get("compliance_seen", {})
     out: dict[str, Any] = {
-        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT]},
+        "q": {**q_values(decision.values, completion), "belief_none": base["belief"][NONE_THREAT],
+              "belief_none_text": base["p_none_text"]},
         "readings_clause": readings_clause(base["readings"]),
         "why_not": {"other": other(rec)},
         "counterfactual": counterfactuals(policy, spec.believed.sensors, readings, rec),
