@@ -18,6 +18,11 @@ $(VENV)/.installed: pyproject.toml
 run: install
 	$(BIN)/trustscout db upgrade
 	$(BIN)/trustscout study load experiment_configs/demo.yaml --activate
+	@echo ""
+	@echo "  Participant link (demo study):  http://$(HOST):$(PORT)/s/demo?label=try-me"
+	@echo "  Researcher console:             http://$(HOST):$(PORT)/console"
+	@echo "  First console account:          $(BIN)/trustscout researcher create YOU@EXAMPLE.ORG"
+	@echo ""
 	$(BIN)/trustscout serve --host $(HOST) --port $(PORT) --access-log
 
 test: install
