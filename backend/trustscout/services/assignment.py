@@ -16,7 +16,6 @@ from typing import Any
 
 from sqlalchemy.orm import Session as Db
 
-from trustscout.services.configs import config_for
 from trustscout.services.errors import Invalid, NotFound, Refused
 from trustscout.signing import keyed_hash
 from trustscout.store import repo
@@ -26,6 +25,7 @@ from trustscout.study.assignment import choose_cell
 from trustscout.study.conditions import cells
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.study.config.schema import StudyConfig
+from trustscout.study.versions import config_for
 
 CODE_ALPHABET = "ABCDEFGHJKMNPQRSTUVWXYZ23456789"
 

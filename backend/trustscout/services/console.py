@@ -8,7 +8,6 @@ from dataclasses import dataclass
 from datetime import datetime, timedelta
 from typing import Any
 
-from trustscout.services.configs import config_for
 from trustscout.services.errors import NotFound
 from trustscout.store import console_reads as reads
 from trustscout.store import export_reads, repo
@@ -17,6 +16,7 @@ from trustscout.store.database import Database
 from trustscout.study.conditions import cells
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.study.config.schema import StudyConfig
+from trustscout.study.versions import config_for
 
 COUNT_COLUMNS = ("assigned", "in_progress", "completed", "abandoned", "withdrawn")
 #: Prolific substitutes these placeholders in a study URL.

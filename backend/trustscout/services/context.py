@@ -9,7 +9,6 @@ from typing import Any
 
 from sqlalchemy.orm import Session as Db
 
-from trustscout.services.configs import cached, config_for
 from trustscout.services.errors import NotFound
 from trustscout.store import repo
 from trustscout.store.base import aware, utcnow
@@ -19,6 +18,7 @@ from trustscout.study.config.design import Cell
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.flow import Plan, Position
 from trustscout.study.scrub import MIN_SCRUB_LEN, scrub
+from trustscout.study.versions import cached, config_for
 
 _SCRUB_CACHE: dict[tuple[int, int, int], frozenset[str]] = {}
 _SCRUB_CACHE_MAX = 20_000

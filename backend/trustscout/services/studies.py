@@ -12,7 +12,6 @@ from typing import Any
 
 from trustscout.domain.canonical import digest
 from trustscout.services import access
-from trustscout.services.configs import config_for
 from trustscout.services.errors import Forbidden, Invalid, NotFound
 from trustscout.store import repo
 from trustscout.store.base import utcnow
@@ -20,6 +19,7 @@ from trustscout.store.database import Database
 from trustscout.store.models import AuditLog, Condition, Researcher, Study, StudyVersion
 from trustscout.study.conditions import cells
 from trustscout.study.config import parse_text
+from trustscout.study.versions import config_for
 
 STATUSES = ("draft", "active", "paused", "closed")
 
