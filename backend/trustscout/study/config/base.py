@@ -13,13 +13,16 @@ from pydantic import (
     Field,
     StringConstraints,
     ValidationInfo,
+    WithJsonSchema,
 )
 
 Slug = Annotated[str, StringConstraints(pattern=r"^[a-z0-9][a-z0-9_]*$", max_length=64)]
+#: The bounds come before the validator: after it, pydantic would write them into the JSON
+#: Schema as ``ge``/``le`` (not JSON Schema) instead of ``minimum``/``maximum``.
 Probability = Annotated[
     float,
-    BeforeValidator(lambda v: float(v) if isinstance(v, int) and not isinstance(v, bool) else v),
     Field(ge=0, le=1),
+    BeforeValidator(lambda v: float(v) if isinstance(v, int) and not isinstance(v, bool) else v),
 ]
 
 #: Interface languages: one per strings file shipped in frontend/templates/participant/strings
@@ -35,7 +38,9 @@ def _language(value: str, info: ValidationInfo) -> str:
     return value
 
 
-Language = Annotated[str, AfterValidator(_language)]
+Language = Annotated[
+    str, AfterValidator(_language), WithJsonSchema({"type": "string", "enum": list(LANGUAGES)})
+]
 
 
 def reading_text(value: object) -> object:
@@ -45,7 +50,8 @@ def reading_text(value: object) -> object:
     return value
 
 
-ReadingStr = Annotated[str, BeforeValidator(reading_text)]
+#: The JSON Schema accepts what the loader accepts: an unquoted ``true``/``false`` too.
+ReadingStr = Annotated[str, BeforeValidator(reading_text, json_schema_input_type=str | bool)]
 
 #: A field's path in the config, as pydantic reports it: ``("sensors", "camera", "table")``.
 Loc = tuple[str | int, ...]
@@ -54,4 +60,9 @@ _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
 class Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
+    """Every config model.  A field's description is the docstring under it (or its
+    ``Field(description=...)``): the JSON Schema and ``docs/config-reference.md`` carry it."""
+
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", populate_by_name=True, use_attribute_docstrings=True
+    )

@@ -26,17 +26,36 @@ PLATFORM_PARAMS: dict[str, tuple[str, ...]] = {
 
 class OutcomeCfg(Frozen):
     code: str | None = None
+    """The completion code shown to participants who end this way (e.g. Prolific's code
+    for this outcome). Omitted: no code is shown."""
     redirect_url: str | None = Field(default=None, pattern=r"^https?://")
+    """The link back to the recruitment site for participants who end this way (e.g.
+    Prolific's completion link). On completion they are taken there after a short
+    countdown; the other endings show a button to it. Omitted: no link."""
 
 
 class RecruitmentCfg(Frozen):
     platform: Platform = "any"
+    """Where participants come from. `prolific` needs `PROLIFIC_PID` in the link (and keeps
+    `STUDY_ID`, `SESSION_ID`); `mturk` needs `workerId` (and keeps `assignmentId`, `hitId`);
+    `label` takes an optional `?label=`; `any` takes whichever of these the link carries.
+    A link without the platform's id is refused, except for test and simulated sessions."""
     completed: OutcomeCfg = Field(default_factory=OutcomeCfg)
-    declined: OutcomeCfg | None = Field(default=None, description="Default: as screened_out.")
+    """Code and link for participants who complete the study."""
+    declined: OutcomeCfg | None = None
+    """Code and link for participants who do not agree to take part. Omitted: those of
+    `screened_out`."""
     screened_out: OutcomeCfg = Field(default_factory=OutcomeCfg)
-    failed_checks: OutcomeCfg | None = Field(default=None, description="Default: as screened_out.")
+    """Code and link for participants who are not eligible, or arrive when the study is
+    full."""
+    failed_checks: OutcomeCfg | None = None
+    """Code and link for participants screened out by a failed check (a failed quiz with
+    `quiz.on_fail: screen_out`). Omitted: those of `screened_out`."""
     expired: OutcomeCfg = Field(default_factory=OutcomeCfg)
+    """Code and link for participants whose session expired (idle longer than
+    `flow.idle_timeout_minutes`)."""
     withdrawn: OutcomeCfg = Field(default_factory=OutcomeCfg)
+    """Code and link for participants who withdraw from the study."""
 
     def outcome(self, name: str) -> OutcomeCfg:
         value = getattr(self, name)
@@ -49,8 +68,16 @@ class AssignmentCfg(Frozen):
     """Balanced: least-filled cell over completed + in-progress sessions (not abandoned)."""
 
     strategy: Literal["balanced", "random", "fixed"] = "balanced"
-    condition: str | None = Field(default=None, description="The cell for strategy 'fixed'.")
-    target_n: int | None = Field(default=None, ge=1, description="Stop accepting after N.")
+    """How a new participant's condition is chosen. `balanced`: the least-filled condition,
+    counting those who completed or are still taking part (ties broken at random).
+    `random`: any condition with equal chance. `fixed`: always `condition`."""
+    condition: str | None = None
+    """For `strategy: fixed`: the id of the one condition every participant gets (see
+    `trustscout study conditions FILE`)."""
+    target_n: int | None = Field(default=None, ge=1)
+    """How many participants the study takes: once this many have completed or are still
+    taking part, new arrivals see the `full` text and get the screened-out code. Test and
+    simulated sessions do not count. Omitted: no limit."""
 
     @model_validator(mode="after")
     def _fixed(self) -> AssignmentCfg:
@@ -63,19 +90,39 @@ class BonusCfg(Frozen):
     """A performance bonus, stated to participants in the instructions (``text``)."""
 
     text: str
+    """The bonus rule as participants read it, shown with the instructions. State the same
+    rule as the numbers below."""
     currency: str = "GBP"
+    """The currency of the amounts, as a code (`GBP`, `USD`, …); the payments list is in
+    this currency."""
     base: float = Field(default=0.0, ge=0)
+    """The bonus every participant who completes the study gets."""
     per_correct_decision: float = Field(default=0.0, ge=0)
+    """Added for each correct decision in the real missions (gear exactly when a threat
+    was inside)."""
     per_uninjured_building: float = Field(default=0.0, ge=0)
+    """Added for each building of the real missions entered without injury."""
     maximum: float | None = Field(default=None, ge=0)
+    """The largest bonus paid. Omitted: no cap."""
 
 
 class ExclusionCfg(Frozen):
     id: str
+    """The rule's name; the export gets a column `excl_ID` telling, per participant,
+    whether the rule applies."""
     rule: Literal["failed_attention_checks", "idle_longer_than", "quiz_failed",
                   "failed_manipulation_checks", "incomplete"]
+    """What excludes a participant: `failed_attention_checks` (more than `max_failures`
+    attention items answered wrongly), `failed_manipulation_checks` (the same for
+    manipulation-check items), `quiz_failed` (the last quiz attempt did not pass),
+    `idle_longer_than` (a gap of more than `seconds` between two actions), `incomplete`
+    (the session did not reach the end)."""
     max_failures: int = Field(default=0, ge=0)
+    """For the check rules: how many wrong answers are tolerated (0: one wrong answer
+    excludes)."""
     seconds: float | None = Field(default=None, gt=0)
+    """For `idle_longer_than`: the longest gap allowed between two of the participant's
+    actions, in seconds (needed by that rule)."""
 
     @model_validator(mode="after")
     def _seconds(self) -> ExclusionCfg:
