@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: install run test test-fast bench bench-load lint clean
+.PHONY: install run test test-fast bench bench-load lint docs clean
 
 install: $(VENV)/.installed
 
@@ -43,6 +43,12 @@ lint: install
 	$(BIN)/lint-imports --no-logo
 	$(BIN)/python tools/module_size.py backend tests bench tools
 	$(BIN)/mypy --strict backend/trustscout/domain
+
+# The config reference and the editor schema, generated from the config models (a test
+# fails when either is stale): run after changing any field of backend/trustscout/study/config/.
+docs: install
+	$(BIN)/trustscout study reference > docs/config-reference.md
+	$(BIN)/trustscout study schema > docs/study-config.schema.json
 
 clean:
 	rm -rf $(VENV) var .pytest_cache .hypothesis

@@ -1,16 +1,16 @@
-"""``trustscout study …``: validate, schema, conditions, preview (and load, with the store)."""
+"""``trustscout study …``: validate, schema, reference, conditions, preview (and load, with the store)."""
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import sys
 from typing import Any
 
 from trustscout.cli.common import CommandError, emit_json
 from trustscout.study.conditions import UnknownCondition, cells, find_cell
 from trustscout.study.config import StudyConfig, load_file
+from trustscout.study.config import reference as config_reference
 from trustscout.study.preview import preview_cell
 
 
@@ -22,8 +22,18 @@ def register(sub: Any) -> None:
     v.add_argument("file")
     v.set_defaults(func=validate)
 
-    s = ss.add_parser("schema", help="Print the config's JSON Schema (for editors).")
+    s = ss.add_parser(
+        "schema",
+        help="Print the config's JSON Schema, for editor completion "
+        "(the same as docs/study-config.schema.json).",
+    )
     s.set_defaults(func=schema)
+
+    r = ss.add_parser(
+        "reference",
+        help="Print the config reference in Markdown (the same as docs/config-reference.md).",
+    )
+    r.set_defaults(func=reference)
 
     c = ss.add_parser("conditions", help="Every condition id with its factor levels.")
     c.add_argument("file")
@@ -64,7 +74,12 @@ def validate(args: argparse.Namespace) -> int:
 
 
 def schema(args: argparse.Namespace) -> int:
-    print(json.dumps(StudyConfig.model_json_schema(), indent=2))
+    sys.stdout.write(config_reference.schema_text())
+    return 0
+
+
+def reference(args: argparse.Namespace) -> int:
+    sys.stdout.write(config_reference.render())
     return 0
 
 
