@@ -79,7 +79,9 @@ def test_the_shipped_schema_is_the_one_the_models_generate() -> None:
 def test_the_cli_prints_the_shipped_schema_and_reference(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["study", "schema"]) == 0
     printed = capsys.readouterr().out
-    assert json.loads(printed)["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    schema = json.loads(printed)
+    assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    assert jsonschema_rs.meta.is_valid(schema)
     assert printed == SCHEMA.read_text(encoding="utf-8")
     assert main(["study", "reference"]) == 0
     assert capsys.readouterr().out == REFERENCE.read_text(encoding="utf-8")

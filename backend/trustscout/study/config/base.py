@@ -60,9 +60,9 @@ _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
 class Frozen(BaseModel):
-    """Every config model.  A field's description is the docstring under it (or its
-    ``Field(description=...)``): the JSON Schema and ``docs/config-reference.md`` carry it."""
+    """Every config model.  Every field has a ``Field(description=...)`` for researchers:
+    the JSON Schema and ``docs/config-reference.md`` are generated from them.  (Attribute
+    docstrings would read better but cost every process that imports the config about a
+    third of its import time: pydantic parses each class's source to find them.)"""
 
-    model_config = ConfigDict(
-        frozen=True, extra="forbid", populate_by_name=True, use_attribute_docstrings=True
-    )
+    model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)

@@ -27,28 +27,38 @@ Level = Annotated[
 
 
 class CellCfg(Frozen):
-    id: Slug | None = None
-    """The condition's id in links, the console and the export. Omitted: the levels joined
-    by `-` in the order of `between` (e.g. `broken_camera-sensors-yes-robot`)."""
-    levels: dict[str, Level]
-    """The level of every between-subject factor in this condition, by factor, e.g.
-    `{ability: good, explanation: transparent}`."""
+    id: Slug | None = Field(
+        default=None,
+        description="The condition's id, shown in the console and the export and named by "
+        "`assignment.condition` and `texts.variants`. Omitted: the levels joined by `-` in the "
+        "order of `between` (e.g. `broken_camera-sensors-yes-robot`).",
+    )
+    levels: dict[str, Level] = Field(
+        description="The level of every between-subject factor in this condition, by factor, e.g. "
+        "`{ability: good, explanation: transparent}`.",
+    )
 
 
 class DesignCfg(Frozen):
-    between: dict[Slug, list[Level]] = Field(default_factory=dict)
-    """Between-subject factors and their levels: each participant meets one level of each.
-    The factors `ability`, `explanation`, `acknowledgement` (`yes`/`no`), `embodiment`
-    (`robot`/`dog`) and `learning` change the robot; any other factor only labels the
-    conditions (for example to vary texts through `texts.variants`). Omitted: one
-    condition, `default`."""
-    cells: Literal["crossed"] | list[CellCfg] = "crossed"
-    """Which combinations of the between-subject levels are conditions: `crossed` (every
-    combination) or a list of the cells wanted, each with its levels."""
-    within: dict[Slug, list[Level]] = Field(default_factory=dict)
-    """Within-subject factors and their levels: each participant meets every level, one per
-    real mission in turn, in an order from a balanced Latin square (each order is its own
-    condition, its id ending in `~factor:level1>level2`)."""
+    between: dict[Slug, list[Level]] = Field(
+        default_factory=dict,
+        description="Between-subject factors and their levels: each participant meets one level of "
+        "each. The factors `ability`, `explanation`, `acknowledgement` (`yes`/`no`), `embodiment` "
+        "(`robot`/`dog`) and `learning` change the robot; any other factor only labels the "
+        "conditions (for example to vary texts through `texts.variants`). Omitted: one condition, "
+        "`default`.",
+    )
+    cells: Literal["crossed"] | list[CellCfg] = Field(
+        default="crossed",
+        description="Which combinations of the between-subject levels are conditions: `crossed` "
+        "(every combination) or a list of the cells wanted, each with its levels.",
+    )
+    within: dict[Slug, list[Level]] = Field(
+        default_factory=dict,
+        description="Within-subject factors and their levels: each participant meets every level, "
+        "one per real mission in turn, in an order from a balanced Latin square (each order is its "
+        "own condition, its id ending in `~factor:level1>level2`).",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> DesignCfg:

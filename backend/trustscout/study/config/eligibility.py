@@ -13,22 +13,27 @@ from trustscout.study.config.surveys import ItemCfg
 
 
 class ScreenCfg(Frozen):
-    width: int = Field(ge=1)
-    """The smallest screen width allowed, in CSS pixels."""
-    height: int = Field(ge=1)
-    """The smallest screen height allowed, in CSS pixels."""
+    width: int = Field(ge=1, description="The smallest screen width allowed, in CSS pixels.")
+    height: int = Field(ge=1, description="The smallest screen height allowed, in CSS pixels.")
 
 
 class EligibilityQuestionCfg(ItemCfg):
     """An eligibility item: eligible when the answer is in ``accept`` or in ``[accept_min, accept_max]``."""
 
-    accept: list[str | int] | None = None
-    """The answers that make a participant eligible (option values). For a question with
-    several answers allowed, every answer chosen must be in this list."""
-    accept_min: float | None = None
-    """For a number: the smallest answer that is eligible (inclusive), e.g. 18 for age."""
-    accept_max: float | None = None
-    """For a number: the largest answer that is eligible (inclusive)."""
+    accept: list[str | int] | None = Field(
+        default=None,
+        description="The answers that make a participant eligible (option values). For a question "
+        "with several answers allowed, every answer chosen must be in this list.",
+    )
+    accept_min: float | None = Field(
+        default=None,
+        description="For a number: the smallest answer that is eligible (inclusive), e.g. 18 for "
+        "age.",
+    )
+    accept_max: float | None = Field(
+        default=None,
+        description="For a number: the largest answer that is eligible (inclusive).",
+    )
 
     @model_validator(mode="after")
     def _has_rule(self) -> EligibilityQuestionCfg:
@@ -48,10 +53,14 @@ class EligibilityQuestionCfg(ItemCfg):
 
 
 class EligibilityCfg(Frozen):
-    questions: list[EligibilityQuestionCfg] = Field(default_factory=list)
-    """Questions asked before consent, with the same fields as survey items plus the rule
-    of who is eligible (`accept`, or `accept_min`/`accept_max`). A participant who is not
-    eligible sees the `screened_out` text and gets the screened-out code."""
-    min_screen: ScreenCfg | None = None
-    """The smallest screen every condition needs. A participant on a smaller screen is
-    asked to switch to a larger one and cannot go on. Omitted: any screen."""
+    questions: list[EligibilityQuestionCfg] = Field(
+        default_factory=list,
+        description="Questions asked before consent, with the same fields as survey items plus the "
+        "rule of who is eligible (`accept`, or `accept_min`/`accept_max`). A participant who is "
+        "not eligible sees the `screened_out` text and gets the screened-out code.",
+    )
+    min_screen: ScreenCfg | None = Field(
+        default=None,
+        description="The smallest screen every condition needs. A participant on a smaller screen "
+        "is asked to switch to a larger one and cannot go on. Omitted: any screen.",
+    )

@@ -2,9 +2,9 @@
 
 ``config_schema()`` is what ``trustscout study schema`` prints (and
 ``docs/study-config.schema.json`` holds) for editor completion; ``render()`` is
-``docs/config-reference.md``.  Both come from the pydantic models alone: a field's
-description is the docstring under it, so the page, the schema and the code cannot drift
-apart (``make docs`` rewrites both files; a test fails when they are stale).
+``docs/config-reference.md``.  Both come from the pydantic models alone (each field's
+``Field(description=...)``), so the page, the schema and the code cannot drift apart
+(``make docs`` rewrites both files; a test fails when they are stale).
 
 The page lists every field by its path: ``a.b`` is field ``b`` inside ``a``, ``a[]`` an
 item of the list ``a``, ``a.<name>`` an entry of a mapping whose keys the researcher
@@ -55,10 +55,11 @@ class _FactoryDefaults(GenerateJsonSchema):
 
 
 def _tidy(node: Any) -> Any:
-    """Descriptions on one line each (docstrings wrap at the source's width)."""
+    """Descriptions on one line each (class docstrings wrap at the source's width), in
+    Markdown (reStructuredText ````x```` becomes ```x```), as editors show them."""
     if isinstance(node, dict):
         return {
-            k: " ".join(v.split()) if k == "description" and isinstance(v, str) else _tidy(v)
+            k: " ".join(v.replace("``", "`").split()) if k == "description" and isinstance(v, str) else _tidy(v)
             for k, v in node.items()
         }
     if isinstance(node, list):
@@ -321,7 +322,7 @@ INTRO = """\
 # Study config reference
 
 <!-- Generated from the config models by `trustscout study reference` (`make docs`).
-     Do not edit by hand: change the field's docstring in backend/trustscout/study/config/. -->
+     Do not edit by hand: change the field's description in backend/trustscout/study/config/. -->
 
 A study is one YAML file (start from `experiment_configs/demo.yaml`). This page lists every
 field such a file can set, with its type, its default, the values it allows and what it

@@ -19,12 +19,14 @@ Row = Annotated[dict[str, Probability], BeforeValidator(_reading_keys)]
 
 
 class ThreatCfg(Frozen):
-    id: Slug
-    """The threat's id, used in `prior`, sensor tables, buildings and the export. One threat
-    must be `none` (a safe building)."""
-    label: str
-    """How the robot's texts name this threat, e.g. `armed gunmen` ("my camera misses armed
-    gunmen 5% of the time")."""
+    id: Slug = Field(
+        description="The threat's id, used in `prior`, sensor tables, buildings and the export. "
+        "One threat must be `none` (a safe building).",
+    )
+    label: str = Field(
+        description="How the robot's texts name this threat, e.g. `armed gunmen` (\"my camera "
+        "misses armed gunmen 5% of the time\").",
+    )
 
 
 class SensorCfg(Frozen):
@@ -34,29 +36,40 @@ class SensorCfg(Frozen):
     listed.  Boolean sensors read ``true``/``false``.
     """
 
-    label: str
-    """How the robot's texts name the sensor, e.g. `camera` ("my camera …")."""
-    readings: list[ReadingStr] = Field(min_length=2)
-    """Every reading the sensor can give, e.g. `["true", "false"]` or `[nobody, friendly,
-    suspicious]`. Unquoted `true`/`false` are read as the texts "true"/"false"."""
-    default: ReadingStr
-    """The reading of a scripted building that does not list this sensor (normally the
-    reading that detects nothing)."""
-    detects: list[Slug] = Field(min_length=1)
-    """The threats this sensor is meant to pick up, by threat id. Its miss rate (in the
-    robot's texts, the sensor-estimate survey items and learning) is measured on these."""
-    positive: list[ReadingStr] = Field(min_length=1)
-    """The readings that count as "detected a threat" (`true` for a camera, `suspicious` for
-    a microphone); every other reading counts as detecting nothing."""
-    phrases: Annotated[dict[str, str], BeforeValidator(_reading_keys)] = Field(default_factory=dict)
-    """How the robot says each reading, by reading, e.g. `{"true": my camera detects armed
-    people}`. A reading without a phrase is said as "my LABEL read READING"."""
-    table: dict[str, Row]
-    """What the robot believes of the sensor: for each threat id, the probability of each
-    reading when that threat is inside. Each row gives every reading and sums to 1; a row
-    `otherwise` covers every threat not listed, e.g. `{armed: {"true": 0.95, "false": 0.05},
-    otherwise: {"true": 0.05, "false": 0.95}}`. Unless an ability changes it, the world's
-    generated readings follow the same table."""
+    label: str = Field(
+        description="How the robot's texts name the sensor, e.g. `camera` (\"my camera …\").",
+    )
+    readings: list[ReadingStr] = Field(
+        min_length=2,
+        description="Every reading the sensor can give, e.g. `[\"true\", \"false\"]` or `[nobody, "
+        "friendly, suspicious]`. Unquoted `true`/`false` are read as the texts \"true\"/\"false\".",
+    )
+    default: ReadingStr = Field(
+        description="The reading of a scripted building that does not list this sensor (normally "
+        "the reading that detects nothing).",
+    )
+    detects: list[Slug] = Field(
+        min_length=1,
+        description="The threats this sensor is meant to pick up, by threat id. Its miss rate (in "
+        "the robot's texts, the sensor-estimate survey items and learning) is measured on these.",
+    )
+    positive: list[ReadingStr] = Field(
+        min_length=1,
+        description="The readings that count as \"detected a threat\" (`true` for a camera, "
+        "`suspicious` for a microphone); every other reading counts as detecting nothing.",
+    )
+    phrases: Annotated[dict[str, str], BeforeValidator(_reading_keys)] = Field(
+        default_factory=dict,
+        description="How the robot says each reading, by reading, e.g. `{\"true\": my camera "
+        "detects armed people}`. A reading without a phrase is said as \"my LABEL read READING\".",
+    )
+    table: dict[str, Row] = Field(
+        description="What the robot believes of the sensor: for each threat id, the probability of "
+        "each reading when that threat is inside. Each row gives every reading and sums to 1; a "
+        "row `otherwise` covers every threat not listed, e.g. `{armed: {\"true\": 0.95, \"false\": "
+        "0.05}, otherwise: {\"true\": 0.05, \"false\": 0.95}}`. Unless an ability changes it, the "
+        "world's generated readings follow the same table.",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> SensorCfg:
@@ -86,28 +99,44 @@ TableOverride = dict[str, dict[str, Row]]
 class RewardCfg(Frozen):
     """Reward numbers.  The policy threshold on P(threat) is ``gear cost / injury cost``."""
 
-    gear_minutes: float = Field(ge=0)
-    """Simulated minutes that putting on protective gear costs, whatever is inside."""
-    injury_minutes: float = Field(ge=0)
-    """Simulated minutes that an injury costs (entering a dangerous building without
-    gear)."""
-    injury_health: float = Field(ge=0)
-    """Health points an injury costs; the health shown to the participant drops by this
-    much."""
-    minute_weight: float = Field(ge=0, default=1.0)
-    """How much one minute counts in the robot's decision, against one health point."""
-    health_weight: float = Field(ge=0, default=1.0)
-    """How much one health point counts in the robot's decision, against one minute. The
-    robot recommends gear when the chance of a threat is at least (`minute_weight` ×
-    `gear_minutes`) ÷ (`minute_weight` × `injury_minutes` + `health_weight` ×
-    `injury_health`) (with `compliance` above one half, as by default)."""
-    completion: float = 1.0
-    """The reward for each searched building. Gear or not, it is the same, so it does not
-    change the advice; it appears in the robot's stored values."""
-    compliance: Probability = 1.0
-    """How likely the robot thinks the teammate is to follow its advice (from 0 to 1). The
-    robot weighs each recommendation by what happens if it is followed and if it is not; at
-    1 it assumes it is always followed."""
+    gear_minutes: float = Field(
+        ge=0,
+        description="Simulated minutes that putting on protective gear costs, whatever is inside.",
+    )
+    injury_minutes: float = Field(
+        ge=0,
+        description="Simulated minutes that an injury costs (entering a dangerous building without "
+        "gear).",
+    )
+    injury_health: float = Field(
+        ge=0,
+        description="Health points an injury costs; the health shown to the participant drops by "
+        "this much.",
+    )
+    minute_weight: float = Field(
+        ge=0,
+        default=1.0,
+        description="How much one minute counts in the robot's decision, against one health point.",
+    )
+    health_weight: float = Field(
+        ge=0,
+        default=1.0,
+        description="How much one health point counts in the robot's decision, against one minute. "
+        "The robot recommends gear when the chance of a threat is at least (`minute_weight` × "
+        "`gear_minutes`) ÷ (`minute_weight` × `injury_minutes` + `health_weight` × "
+        "`injury_health`) (with `compliance` above one half, as by default).",
+    )
+    completion: float = Field(
+        default=1.0,
+        description="The reward for each searched building. Gear or not, it is the same, so it "
+        "does not change the advice; it appears in the robot's stored values.",
+    )
+    compliance: Probability = Field(
+        default=1.0,
+        description="How likely the robot thinks the teammate is to follow its advice (from 0 to "
+        "1). The robot weighs each recommendation by what happens if it is followed and if it is "
+        "not; at 1 it assumes it is always followed.",
+    )
 
 
 class AbilityCfg(Frozen):
@@ -117,32 +146,47 @@ class AbilityCfg(Frozen):
     ``believed_model`` changes what the robot thinks of its sensors (a bad model).
     """
 
-    suite: str = "working"
-    """Which scripted readings of a building the world uses in this condition (the key
-    under a building's `readings`, e.g. `broken`). A scripted building without readings for
-    this suite uses its `working` ones."""
-    true_model: TableOverride = Field(default_factory=dict)
-    """Changes to the sensors the world's generated readings come from, as sensor →
-    threat → reading → probability (e.g. a broken camera that never sees anyone). Only the
-    rows given change. Omitted: the sensors work as `sensors.<sensor>.table` says."""
-    believed_model: TableOverride = Field(default_factory=dict)
-    """Changes to what the robot believes of its sensors, in the same form as
-    `true_model` (e.g. a robot with a wrong model of its camera). Only the rows given
-    change. Omitted: the robot believes `sensors.<sensor>.table`."""
-    description: str = ""
-    """A note for researchers about this ability level; participants never see it."""
+    suite: str = Field(
+        default="working",
+        description="Which scripted readings of a building the world uses in this condition (the "
+        "key under a building's `readings`, e.g. `broken`). A scripted building without readings "
+        "for this suite uses its `working` ones.",
+    )
+    true_model: TableOverride = Field(
+        default_factory=dict,
+        description="Changes to the sensors the world's generated readings come from, as sensor "
+        "→ threat → reading → probability (e.g. a broken camera that never sees "
+        "anyone). Only the rows given change. Omitted: the sensors work as "
+        "`sensors.<sensor>.table` says.",
+    )
+    believed_model: TableOverride = Field(
+        default_factory=dict,
+        description="Changes to what the robot believes of its sensors, in the same form as "
+        "`true_model` (e.g. a robot with a wrong model of its camera). Only the rows given change. "
+        "Omitted: the robot believes `sensors.<sensor>.table`.",
+    )
+    description: str = Field(
+        default="",
+        description="A note for researchers about this ability level; participants never see it.",
+    )
 
 
 class ExplanationSetCfg(Frozen):
-    shows: list[str] = Field(default_factory=list)
-    """The explanations the robot gives with every recommendation, by template id (`S`,
-    `Omega`, `O`, `R`, …), in this order after the recommendation itself (`decision`, always
-    shown). Omitted: the recommendation alone."""
-    on_demand: list[str] = Field(default_factory=list)
-    """The explanations a participant can ask for with a button, by template id; each
-    button's label comes from `texts.questions`. Omitted: no questions."""
-    description: str = ""
-    """A note for researchers about this explanation set; participants never see it."""
+    shows: list[str] = Field(
+        default_factory=list,
+        description="The explanations the robot gives with every recommendation, by template id "
+        "(`S`, `Omega`, `O`, `R`, …), in this order after the recommendation itself "
+        "(`decision`, always shown). Omitted: the recommendation alone.",
+    )
+    on_demand: list[str] = Field(
+        default_factory=list,
+        description="The explanations a participant can ask for with a button, by template id; "
+        "each button's label comes from `texts.questions`. Omitted: no questions.",
+    )
+    description: str = Field(
+        default="",
+        description="A note for researchers about this explanation set; participants never see it.",
+    )
 
     @field_validator("shows", "on_demand")
     @classmethod

@@ -47,107 +47,166 @@ EMBODIMENTS = ("robot", "dog")
 class StudyConfig(Frozen):
     """A whole study: the robot's world, the missions, the conditions and the participant's path."""
 
-    slug: Slug
-    """The study's short id, used in participant links (`/s/SLUG`), on the command line and
-    in export file names. Once participants have taken part, keep it: a new slug is a new
-    study."""
-    title: str
-    """The study's name, shown to participants in the browser tab and at the top of every
-    page, and used as the export's dataset name."""
-    description: str = ""
-    """A note for researchers about the study; it opens the description of the exported
-    dataset. Participants never see it."""
-    language: Language = "en"
-    """The language of the participant interface (the buttons and messages around your own
-    texts). Only the shipped languages are allowed; your own texts are shown as written."""
-    world_seed: int = Field(default=1, ge=0)
-    """The random seed of the study's world: it fixes which places generated missions use,
-    which threats their buildings hold and the sensor readings drawn there, so every
-    participant of a condition meets the same buildings. Change it to draw a different
-    world; the same seed always draws the same one."""
-    threats: list[ThreatCfg] = Field(min_length=2)
-    """What a building can hold. The list must include a threat with id `none` (the
-    building is safe); every other threat injures a teammate who enters without protective
-    gear."""
-    prior: dict[Slug, Probability]
-    """How likely each threat is before any sensor reads, by threat id: one entry per
-    threat in `threats`, summing to 1. The robot starts every building from this belief;
-    generated missions without `threat_counts` also draw their threats from it."""
-    sensors: dict[Slug, SensorCfg] = Field(min_length=1)
-    """The robot's sensors, by an id you choose (`camera`, `microphone`, …). Each sensor
-    gives one reading per building; the robot combines them to judge the building."""
-    rewards: RewardCfg
-    """What protective gear and injuries cost. These numbers decide when the robot
-    recommends gear."""
-    abilities: dict[Slug, AbilityCfg] = Field(default_factory=lambda: {"good": AbilityCfg()})
-    """The robot's ability levels, by name, for the `ability` factor of `design` (for
-    example a broken camera). Omitted: one level, `good`, with working sensors."""
-    explanation_sets: dict[Slug, ExplanationSetCfg] = Field(
-        default_factory=lambda: {"none": ExplanationSetCfg()}
+    slug: Slug = Field(
+        description="The study's short id, used in participant links (`/s/SLUG`), on the command "
+        "line and in export file names. Once participants have taken part, keep it: a new slug is "
+        "a new study.",
     )
-    """Which explanations the robot gives, by name, for the `explanation` factor of
-    `design`. Omitted: one set, `none`, in which the robot gives only its recommendation."""
-    templates: dict[str, str] = Field(default_factory=dict)
-    """Your own wording for the robot's texts, by template id (`decision`, `S`, `O`,
-    `acknowledgement`, …; see the README's "The robot"). Each text is a Jinja2 template
-    filled in with the robot's own numbers; a template that does not render is a config
-    error. A new id here can be shown through `explanation_sets`. Omitted: the built-in
-    texts."""
-    route: RouteCfg = Field(default_factory=RouteCfg)
-    """In which order the robot visits a mission's buildings, and how fast it travels."""
-    carry_over: Literal["fresh", "across_missions"] = "fresh"
-    """`fresh`: every mission starts with a new robot that knows only its initial model (as
-    in the 2016 study). `across_missions`: one robot goes through all real missions and
-    keeps what it has learned. The practice mission always has its own robot and never
-    trains the robot of the real missions."""
-    town: TownCfg | None = None
-    """The named places on the map. Needed by missions that `generate` their buildings;
-    scripted buildings whose name matches a place take its position."""
-    practice: MissionCfg | None = None
-    """A practice mission before the real ones, the same in every condition (its robot is
-    set by `practice_levels`). Omitted: no practice round."""
-    learning: dict[Slug, LearningCfg] = Field(default_factory=dict)
-    """Learning setups, by name, for the `learning` factor of `design`. The levels `none`,
-    `model_based` and `model_free` exist with their defaults even when not listed; list a
-    name here to change its settings or to add another setup."""
-    practice_levels: dict[str, str] = Field(default_factory=dict)
-    """The factor levels of the practice robot, the same in every condition, by factor
-    (`ability`, `explanation`, `acknowledgement`, `embodiment`, `learning`). Factors not
-    given take their defaults: the first ability and explanation set, no acknowledgement,
-    the robot embodiment and no learning."""
-    missions: list[MissionCfg] = Field(min_length=1)
-    """The real missions, in the order participants play them (at least one)."""
-    design: DesignCfg = Field(default_factory=DesignCfg)
-    """The experimental design: factors, their levels and the conditions they make.
-    Omitted: a single condition."""
-    texts: TextsCfg = Field(default_factory=TextsCfg)
-    """Everything participants read around the missions: consent, instructions, debrief,
-    endings and interface labels. Every text has a default; set only those you change."""
-    eligibility: EligibilityCfg = Field(default_factory=EligibilityCfg)
-    """Questions that decide who may take part, and the smallest screen allowed. Omitted:
-    everyone may take part, on any screen."""
-    surveys: list[SurveyCfg] = Field(default_factory=list)
-    """The questionnaires of the study. A survey appears only where `placements` or
-    `flow.probes` name it."""
-    placements: PlacementsCfg = Field(default_factory=PlacementsCfg)
-    """Where in the study each survey is shown, by survey id."""
-    quiz: QuizCfg | None = None
-    """A comprehension quiz after the instructions. Omitted: no quiz."""
-    flow: FlowCfg = Field(default_factory=FlowCfg)
-    """How a mission runs: time-outs, trust probes, predictions and how long the robot's
-    report stays up."""
-    assignment: AssignmentCfg = Field(default_factory=AssignmentCfg)
-    """How participants are put into conditions, and how many are taken."""
-    recruitment: RecruitmentCfg = Field(default_factory=RecruitmentCfg)
-    """The recruitment platform and the completion code and return link of each way a
-    session can end."""
-    bonus: BonusCfg | None = None
-    """A performance bonus, stated to participants in the instructions and computed for
-    the payments list. Omitted: no bonus."""
-    exclusions: list[ExclusionCfg] = Field(default_factory=list)
-    """Rules that mark participants for exclusion from analysis (failed attention checks,
-    idle too long, …). They are applied when data are exported: each rule becomes a column
-    and nothing is deleted."""
+    title: str = Field(
+        description="The study's name, shown to participants in the browser tab and at the top of "
+        "every page, and used as the export's dataset name.",
+    )
+    description: str = Field(
+        default="",
+        description="A note for researchers about the study; it opens the description of the "
+        "exported dataset. Participants never see it.",
+    )
+    language: Language = Field(
+        default="en",
+        description="The language of the participant interface (the buttons and messages around "
+        "your own texts). Only the shipped languages are allowed; your own texts are shown as "
+        "written.",
+    )
+    world_seed: int = Field(
+        default=1,
+        ge=0,
+        description="The random seed of the study's world: it fixes which places generated "
+        "missions use, which threats their buildings hold and the sensor readings drawn there, so "
+        "every participant of a condition meets the same buildings. Change it to draw a different "
+        "world; the same seed always draws the same one.",
+    )
+    threats: list[ThreatCfg] = Field(
+        min_length=2,
+        description="What a building can hold. The list must include a threat with id `none` (the "
+        "building is safe); every other threat injures a teammate who enters without protective "
+        "gear.",
+    )
+    prior: dict[Slug, Probability] = Field(
+        description="How likely each threat is before any sensor reads, by threat id: one entry "
+        "per threat in `threats`, summing to 1. The robot starts every building from this belief; "
+        "generated missions without `threat_counts` also draw their threats from it.",
+    )
+    sensors: dict[Slug, SensorCfg] = Field(
+        min_length=1,
+        description="The robot's sensors, by an id you choose (`camera`, `microphone`, …). "
+        "Each sensor gives one reading per building; the robot combines them to judge the "
+        "building.",
+    )
+    rewards: RewardCfg = Field(
+        description="What protective gear and injuries cost. These numbers decide when the robot "
+        "recommends gear.",
+    )
+    abilities: dict[Slug, AbilityCfg] = Field(
+        default_factory=lambda: {"good": AbilityCfg()},
+        description="The robot's ability levels, by name, for the `ability` factor of `design` "
+        "(for example a broken camera). Omitted: one level, `good`, with working sensors.",
+    )
+    explanation_sets: dict[Slug, ExplanationSetCfg] = Field(
+        default_factory=lambda: {"none": ExplanationSetCfg()},
+        description="Which explanations the robot gives, by name, for the `explanation` factor of "
+        "`design`. Omitted: one set, `none`, in which the robot gives only its recommendation.",
+    )
+    templates: dict[str, str] = Field(
+        default_factory=dict,
+        description="Your own wording for the robot's texts, by template id (`decision`, `S`, `O`, "
+        "`acknowledgement`, …; see the README's \"The robot\"). Each text is a Jinja2 "
+        "template filled in with the robot's own numbers; a template that does not render is a "
+        "config error. A new id here can be shown through `explanation_sets`. Omitted: the "
+        "built-in texts.",
+    )
+    route: RouteCfg = Field(
+        default_factory=RouteCfg,
+        description="In which order the robot visits a mission's buildings, and how fast it "
+        "travels.",
+    )
+    carry_over: Literal["fresh", "across_missions"] = Field(
+        default="fresh",
+        description="`fresh`: every mission starts with a new robot that knows only its initial "
+        "model (as in the 2016 study). `across_missions`: one robot goes through all real missions "
+        "and keeps what it has learned. The practice mission always has its own robot and never "
+        "trains the robot of the real missions.",
+    )
+    town: TownCfg | None = Field(
+        default=None,
+        description="The named places on the map. Needed by missions that `generate` their "
+        "buildings; scripted buildings whose name matches a place take its position.",
+    )
+    practice: MissionCfg | None = Field(
+        default=None,
+        description="A practice mission before the real ones, the same in every condition (its "
+        "robot is set by `practice_levels`). Omitted: no practice round.",
+    )
+    learning: dict[Slug, LearningCfg] = Field(
+        default_factory=dict,
+        description="Learning setups, by name, for the `learning` factor of `design`. The levels "
+        "`none`, `model_based` and `model_free` exist with their defaults even when not listed; "
+        "list a name here to change its settings or to add another setup.",
+    )
+    practice_levels: dict[str, str] = Field(
+        default_factory=dict,
+        description="The factor levels of the practice robot, the same in every condition, by "
+        "factor (`ability`, `explanation`, `acknowledgement`, `embodiment`, `learning`). Factors "
+        "not given take their defaults: the first ability and explanation set, no acknowledgement, "
+        "the robot embodiment and no learning.",
+    )
+    missions: list[MissionCfg] = Field(
+        min_length=1,
+        description="The real missions, in the order participants play them (at least one).",
+    )
+    design: DesignCfg = Field(
+        default_factory=DesignCfg,
+        description="The experimental design: factors, their levels and the conditions they make. "
+        "Omitted: a single condition.",
+    )
+    texts: TextsCfg = Field(
+        default_factory=TextsCfg,
+        description="Everything participants read around the missions: consent, instructions, "
+        "debrief, endings and interface labels. Every text has a default; set only those you "
+        "change.",
+    )
+    eligibility: EligibilityCfg = Field(
+        default_factory=EligibilityCfg,
+        description="Questions that decide who may take part, and the smallest screen allowed. "
+        "Omitted: everyone may take part, on any screen.",
+    )
+    surveys: list[SurveyCfg] = Field(
+        default_factory=list,
+        description="The questionnaires of the study. A survey appears only where `placements` or "
+        "`flow.probes` name it.",
+    )
+    placements: PlacementsCfg = Field(
+        default_factory=PlacementsCfg,
+        description="Where in the study each survey is shown, by survey id.",
+    )
+    quiz: QuizCfg | None = Field(
+        default=None,
+        description="A comprehension quiz after the instructions. Omitted: no quiz.",
+    )
+    flow: FlowCfg = Field(
+        default_factory=FlowCfg,
+        description="How a mission runs: time-outs, trust probes, predictions and how long the "
+        "robot's report stays up.",
+    )
+    assignment: AssignmentCfg = Field(
+        default_factory=AssignmentCfg,
+        description="How participants are put into conditions, and how many are taken.",
+    )
+    recruitment: RecruitmentCfg = Field(
+        default_factory=RecruitmentCfg,
+        description="The recruitment platform and the completion code and return link of each way "
+        "a session can end.",
+    )
+    bonus: BonusCfg | None = Field(
+        default=None,
+        description="A performance bonus, stated to participants in the instructions and computed "
+        "for the payments list. Omitted: no bonus.",
+    )
+    exclusions: list[ExclusionCfg] = Field(
+        default_factory=list,
+        description="Rules that mark participants for exclusion from analysis (failed attention "
+        "checks, idle too long, …). They are applied when data are exported: each rule "
+        "becomes a column and nothing is deleted.",
+    )
 
     def survey(self, survey_id: str) -> SurveyCfg:
         for s in self.surveys:

@@ -26,84 +26,135 @@ Value = str | int | float | bool
 
 
 class OptionCfg(Frozen):
-    value: str | int
-    """The value stored when this option is chosen (what the export and `accept`,
-    `expect` or `correct` compare with)."""
-    label: str
-    """The option's text as participants read it."""
+    value: str | int = Field(
+        description="The value stored when this option is chosen (what the export and `accept`, "
+        "`expect` or `correct` compare with).",
+    )
+    label: str = Field(description="The option's text as participants read it.")
 
 
 class AttentionCfg(Frozen):
     """An attention check: passed when the answer is one of ``expect``."""
 
-    expect: list[str | int | float] = Field(min_length=1)
-    """The answers that pass the check (option values, or numbers on the item's scale:
-    `[5]` for the fifth point of a Likert item)."""
+    expect: list[str | int | float] = Field(
+        min_length=1,
+        description="The answers that pass the check (option values, or numbers on the item's "
+        "scale: `[5]` for the fifth point of a Likert item).",
+    )
 
 
 class ItemCfg(Frozen):
-    id: Slug
-    """The item's id, distinct within its survey; the export's columns are named by it."""
-    type: ItemType
-    """The kind of answer: `likert` (one of `points` points), `slider` (0–100 unless `min`/
-    `max` say otherwise), `tlx` (NASA-TLX, 0–100 in steps of 5), `choice` (one or several
-    of `options`), `numeric` (a typed number), `text` (free text) or `sensor_estimate` (the
-    participant's estimate, in percent, of a sensor's miss or false-alarm rate)."""
-    prompt: str
-    """The question or statement as participants read it."""
-    required: bool = True
-    """The participant must answer before going on. `false`: the item may be left blank."""
-    points: int | None = Field(default=None, ge=2, le=11)
-    """For `likert` (required there): the number of points, answered as 1 … points."""
-    anchors: list[str] = Field(default_factory=list)
-    """Labels of the scale: for `likert` two (the ends) or one per point; for `slider`,
-    `tlx` and `sensor_estimate` the labels under the ends of the scale."""
-    options: list[OptionCfg | str] = Field(default_factory=list)
-    """For `choice` (at least two): the options, each a text (stored as written) or
-    `{value, label}`."""
-    multiple: bool = False
-    """For `choice`: the participant may choose several options."""
-    min: float | None = None
-    """The smallest answer allowed: for `numeric` (omitted: no lower limit), and for
-    `slider`, `tlx` and `sensor_estimate` the low end of the scale (omitted: 0)."""
-    max: float | None = None
-    """The largest answer allowed: for `numeric` (omitted: no upper limit), and for
-    `slider`, `tlx` and `sensor_estimate` the high end of the scale (omitted: 100)."""
-    step: float | None = Field(default=None, gt=0)
-    """The spacing of allowed answers: for `slider` and `sensor_estimate` (omitted: 1), for
-    `tlx` (omitted: 5) and for `numeric` (omitted: any number)."""
-    integer: bool = False
-    """For `numeric`: only whole numbers are accepted."""
-    unit: str = ""
-    """For `numeric`: the unit shown after the input box (e.g. `years`)."""
-    max_length: int = Field(default=2000, ge=1, le=20000)
-    """For `text`: the most characters an answer may have."""
-    multiline: bool = True
-    """For `text`: a box of several lines (`true`) or a single line (`false`)."""
-    sensor: str | None = None
-    """For `sensor_estimate` (required there): the id of the sensor the estimate is
-    about."""
-    measure: Literal["miss", "false_alarm"] = "miss"
-    """For `sensor_estimate`: which rate is estimated, `miss` (the sensor misses a threat it
-    should detect) or `false_alarm` (it reports one where there is none). The export
-    stores the robot's believed and the true rate beside the answer."""
-    reverse: bool = False
-    """The item is reverse-keyed: its score is min + max − answer (`likert`, `slider`,
-    `tlx` and `numeric` only)."""
-    subscale: str | None = None
-    """The scale the item is scored in. Omitted: the survey's own scale (named by the
-    survey id)."""
-    attention: AttentionCfg | None = None
-    """Makes the item an attention check, passed when the answer is one of `expect`. It is
-    left out of scale scores and counts for the `failed_attention_checks` exclusion rule."""
-    manipulation_check: bool = False
-    """Marks the item as a manipulation check: flagged in the export and left out of scale
-    scores. A wrong answer counts for the `failed_manipulation_checks` exclusion rule only
-    when the item also has `attention` (its expected answers), which makes it count as an
-    attention check too."""
-    understanding: bool = False
-    """Marks the item as a measure of the participant's understanding (e.g. a sensor
-    estimate): it is left out of scale scores."""
+    id: Slug = Field(
+        description="The item's id, distinct within its survey; the export's columns are named by "
+        "it.",
+    )
+    type: ItemType = Field(
+        description="The kind of answer: `likert` (one of `points` points), `slider` (0–100 "
+        "unless `min`/ `max` say otherwise), `tlx` (NASA-TLX, 0–100 in steps of 5), `choice` "
+        "(one or several of `options`), `numeric` (a typed number), `text` (free text) or "
+        "`sensor_estimate` (the participant's estimate, in percent, of a sensor's miss or "
+        "false-alarm rate).",
+    )
+    prompt: str = Field(description="The question or statement as participants read it.")
+    required: bool = Field(
+        default=True,
+        description="The participant must answer before going on. `false`: the item may be left "
+        "blank.",
+    )
+    points: int | None = Field(
+        default=None,
+        ge=2,
+        le=11,
+        description="For `likert` (required there): the number of points, answered as 1 … "
+        "points.",
+    )
+    anchors: list[str] = Field(
+        default_factory=list,
+        description="Labels of the scale: for `likert` two (the ends) or one per point; for "
+        "`slider`, `tlx` and `sensor_estimate` the labels under the ends of the scale.",
+    )
+    options: list[OptionCfg | str] = Field(
+        default_factory=list,
+        description="For `choice` (at least two): the options, each a text (stored as written) or "
+        "`{value, label}`.",
+    )
+    multiple: bool = Field(
+        default=False,
+        description="For `choice`: the participant may choose several options.",
+    )
+    min: float | None = Field(
+        default=None,
+        description="The smallest answer allowed: for `numeric` (omitted: no lower limit), and for "
+        "`slider`, `tlx` and `sensor_estimate` the low end of the scale (omitted: 0).",
+    )
+    max: float | None = Field(
+        default=None,
+        description="The largest answer allowed: for `numeric` (omitted: no upper limit), and for "
+        "`slider`, `tlx` and `sensor_estimate` the high end of the scale (omitted: 100).",
+    )
+    step: float | None = Field(
+        default=None,
+        gt=0,
+        description="The spacing of allowed answers: for `slider` and `sensor_estimate` (omitted: "
+        "1), for `tlx` (omitted: 5) and for `numeric` (omitted: any number).",
+    )
+    integer: bool = Field(
+        default=False,
+        description="For `numeric`: only whole numbers are accepted.",
+    )
+    unit: str = Field(
+        default="",
+        description="For `numeric`: the unit shown after the input box (e.g. `years`).",
+    )
+    max_length: int = Field(
+        default=2000,
+        ge=1,
+        le=20000,
+        description="For `text`: the most characters an answer may have.",
+    )
+    multiline: bool = Field(
+        default=True,
+        description="For `text`: a box of several lines (`true`) or a single line (`false`).",
+    )
+    sensor: str | None = Field(
+        default=None,
+        description="For `sensor_estimate` (required there): the id of the sensor the estimate is "
+        "about.",
+    )
+    measure: Literal["miss", "false_alarm"] = Field(
+        default="miss",
+        description="For `sensor_estimate`: which rate is estimated, `miss` (the sensor misses a "
+        "threat it should detect) or `false_alarm` (it reports one where there is none). The "
+        "export stores the robot's believed and the true rate beside the answer.",
+    )
+    reverse: bool = Field(
+        default=False,
+        description="The item is reverse-keyed: its score is min + max − answer (`likert`, "
+        "`slider`, `tlx` and `numeric` only).",
+    )
+    subscale: str | None = Field(
+        default=None,
+        description="The scale the item is scored in. Omitted: the survey's own scale (named by "
+        "the survey id).",
+    )
+    attention: AttentionCfg | None = Field(
+        default=None,
+        description="Makes the item an attention check, passed when the answer is one of `expect`. "
+        "It is left out of scale scores and counts for the `failed_attention_checks` exclusion "
+        "rule.",
+    )
+    manipulation_check: bool = Field(
+        default=False,
+        description="Marks the item as a manipulation check: flagged in the export and left out of "
+        "scale scores. A wrong answer counts for the `failed_manipulation_checks` exclusion rule "
+        "only when the item also has `attention` (its expected answers), which makes it count as "
+        "an attention check too.",
+    )
+    understanding: bool = Field(
+        default=False,
+        description="Marks the item as a measure of the participant's understanding (e.g. a sensor "
+        "estimate): it is left out of scale scores.",
+    )
 
     @model_validator(mode="after")
     def _shape(self) -> ItemCfg:
@@ -175,19 +226,26 @@ class ItemCfg(Frozen):
 
 
 class SurveyCfg(Frozen):
-    id: Slug
-    """The survey's id: `placements` and `flow.probes` name it, and it names the survey's
-    scale in the export."""
-    title: str = ""
-    """The survey's heading, shown to participants."""
-    instructions: str = ""
-    """A text shown above the survey's items."""
-    randomize: bool = False
-    """Shuffle the order of the items for each participant (the order shown is stored)."""
-    scoring: Literal["mean", "sum"] = "mean"
-    """How each scale's score is computed from its items: their `mean` or their `sum`."""
-    items: list[ItemCfg] = Field(min_length=1)
-    """The survey's questions, in the order shown (unless `randomize`)."""
+    id: Slug = Field(
+        description="The survey's id: `placements` and `flow.probes` name it, and it names the "
+        "survey's scale in the export.",
+    )
+    title: str = Field(default="", description="The survey's heading, shown to participants.")
+    instructions: str = Field(default="", description="A text shown above the survey's items.")
+    randomize: bool = Field(
+        default=False,
+        description="Shuffle the order of the items for each participant (the order shown is "
+        "stored).",
+    )
+    scoring: Literal["mean", "sum"] = Field(
+        default="mean",
+        description="How each scale's score is computed from its items: their `mean` or their "
+        "`sum`.",
+    )
+    items: list[ItemCfg] = Field(
+        min_length=1,
+        description="The survey's questions, in the order shown (unless `randomize`).",
+    )
 
     @model_validator(mode="after")
     def _distinct(self) -> SurveyCfg:
@@ -198,28 +256,38 @@ class SurveyCfg(Frozen):
 
 
 class PlacementsCfg(Frozen):
-    pre: list[str] = Field(default_factory=list)
-    """Surveys after consent, before the instructions, by survey id, in this order."""
-    post_mission: list[str] = Field(default_factory=list)
-    """Surveys after each real mission, by survey id, in this order."""
-    after_practice: list[str] = Field(default_factory=list)
-    """Surveys after the practice mission, by survey id, in this order."""
-    post: list[str] = Field(default_factory=list)
-    """Surveys after the last mission, before the debrief, by survey id, in this order."""
+    pre: list[str] = Field(
+        default_factory=list,
+        description="Surveys after consent, before the instructions, by survey id, in this order.",
+    )
+    post_mission: list[str] = Field(
+        default_factory=list,
+        description="Surveys after each real mission, by survey id, in this order.",
+    )
+    after_practice: list[str] = Field(
+        default_factory=list,
+        description="Surveys after the practice mission, by survey id, in this order.",
+    )
+    post: list[str] = Field(
+        default_factory=list,
+        description="Surveys after the last mission, before the debrief, by survey id, in this "
+        "order.",
+    )
 
 
 class QuizQuestionCfg(Frozen):
-    id: Slug
-    """The question's id, stored with the participant's answer."""
-    prompt: str
-    """The question as participants read it."""
-    options: list[OptionCfg | str] = Field(min_length=2)
-    """The possible answers (at least two), each a text or `{value, label}`."""
-    correct: str | int
-    """The right answer: the value of one of the options."""
-    feedback: str = ""
-    """Shown after a wrong answer to this question, e.g. the sentence of the instructions
-    it checks."""
+    id: Slug = Field(description="The question's id, stored with the participant's answer.")
+    prompt: str = Field(description="The question as participants read it.")
+    options: list[OptionCfg | str] = Field(
+        min_length=2,
+        description="The possible answers (at least two), each a text or `{value, label}`.",
+    )
+    correct: str | int = Field(description="The right answer: the value of one of the options.")
+    feedback: str = Field(
+        default="",
+        description="Shown after a wrong answer to this question, e.g. the sentence of the "
+        "instructions it checks.",
+    )
 
     def choice_options(self) -> list[OptionCfg]:
         return [o if isinstance(o, OptionCfg) else OptionCfg(value=o, label=o) for o in self.options]
@@ -234,16 +302,27 @@ class QuizQuestionCfg(Frozen):
 class QuizCfg(Frozen):
     """Comprehension quiz after the instructions: pass with ``min_correct`` right answers."""
 
-    questions: list[QuizQuestionCfg] = Field(min_length=1)
-    """The quiz's questions, each with one right answer."""
-    min_correct: int | None = Field(default=None, ge=0)
-    """How many questions must be answered right to pass. Omitted: all of them."""
-    attempts: int = Field(default=2, ge=1, le=20)
-    """How many times a participant may take the quiz."""
-    on_fail: Literal["continue", "screen_out"] = "continue"
-    """What happens after the last failed attempt: `continue` (the participant goes on and
-    is flagged, for the `quiz_failed` exclusion rule) or `screen_out` (the study ends with
-    the `failed_checks` text and code)."""
+    questions: list[QuizQuestionCfg] = Field(
+        min_length=1,
+        description="The quiz's questions, each with one right answer.",
+    )
+    min_correct: int | None = Field(
+        default=None,
+        ge=0,
+        description="How many questions must be answered right to pass. Omitted: all of them.",
+    )
+    attempts: int = Field(
+        default=2,
+        ge=1,
+        le=20,
+        description="How many times a participant may take the quiz.",
+    )
+    on_fail: Literal["continue", "screen_out"] = Field(
+        default="continue",
+        description="What happens after the last failed attempt: `continue` (the participant goes "
+        "on and is flagged, for the `quiz_failed` exclusion rule) or `screen_out` (the study ends "
+        "with the `failed_checks` text and code).",
+    )
 
     def needed(self) -> int:
         return len(self.questions) if self.min_correct is None else self.min_correct

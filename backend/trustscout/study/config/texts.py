@@ -64,19 +64,29 @@ TEXT_FIELDS = ("consent", "instructions", "debrief", "withdraw_offer")
 class TextVariant(Frozen):
     """Texts for the cells whose factor levels (or ``condition`` id) match ``when``."""
 
-    when: dict[str, str] = Field(min_length=1)
-    """Which conditions the variant is for: factor → level (e.g. `{ability: broken_camera}`),
-    or `condition` → a condition id. All entries must match; the first matching variant
-    that sets a text wins."""
-    consent: str | None = None
-    """The consent text for these conditions. Omitted: `texts.consent`."""
-    instructions: str | None = None
-    """The instructions for these conditions. Omitted: `texts.instructions`."""
-    debrief: str | None = None
-    """The debrief for these conditions (for example to reveal a deliberately broken
-    sensor). Omitted: `texts.debrief`."""
-    withdraw_offer: str | None = None
-    """The withdrawal offer for these conditions. Omitted: `texts.withdraw_offer`."""
+    when: dict[str, str] = Field(
+        min_length=1,
+        description="Which conditions the variant is for: factor → level (e.g. `{ability: "
+        "broken_camera}`), or `condition` → a condition id. All entries must match; the first "
+        "matching variant that sets a text wins.",
+    )
+    consent: str | None = Field(
+        default=None,
+        description="The consent text for these conditions. Omitted: `texts.consent`.",
+    )
+    instructions: str | None = Field(
+        default=None,
+        description="The instructions for these conditions. Omitted: `texts.instructions`.",
+    )
+    debrief: str | None = Field(
+        default=None,
+        description="The debrief for these conditions (for example to reveal a deliberately broken "
+        "sensor). Omitted: `texts.debrief`.",
+    )
+    withdraw_offer: str | None = Field(
+        default=None,
+        description="The withdrawal offer for these conditions. Omitted: `texts.withdraw_offer`.",
+    )
 
     @model_validator(mode="after")
     def _sets_something(self) -> TextVariant:
@@ -86,74 +96,112 @@ class TextVariant(Frozen):
 
 
 class TextsCfg(Frozen):
-    consent_title: str = "Consent to take part"
-    """The heading of the consent page."""
-    consent: str = "This is a research study. Taking part is voluntary."
-    """The consent text participants agree to (or decline) before the study begins."""
-    instructions_title: str = "Instructions"
-    """The heading of the instructions page."""
-    instructions: str = (
-        "You will search buildings together with a robot scout. Entering a dangerous building "
-        "without protective gear injures you."
+    consent_title: str = Field(
+        default="Consent to take part",
+        description="The heading of the consent page.",
     )
-    """The instructions, shown after consent and the surveys placed `pre` (with the
-    bonus rule, if any)."""
-    debrief_title: str = "Thank you"
-    """The heading of the debrief page."""
-    debrief: str = "Thank you for taking part."
-    """The debrief at the end of the study; reveal here any deception the conditions
-    used."""
-    withdraw_offer: str = (
-        "If you now wish to withdraw your data from the study, you can do so below; "
-        "you will still be paid."
+    consent: str = Field(
+        default="This is a research study. Taking part is voluntary.",
+        description="The consent text participants agree to (or decline) before the study begins.",
     )
-    """Shown under the debrief: the offer to withdraw one's data, with a button to do
-    so."""
-    eligibility_title: str = "Before we begin"
-    """The heading of the eligibility page."""
-    eligibility: str = "Please answer a few questions first."
-    """The text above the eligibility questions."""
-    quiz_title: str = "Check your understanding"
-    """The heading of the comprehension quiz."""
-    quiz: str = "Please answer these questions about the instructions."
-    """The text above the quiz questions."""
-    completion: str = "You have completed the study. Thank you!"
-    """The last page's text for participants who complete the study (with the completion
-    code)."""
-    declined: str = "You chose not to take part. Thank you for your time."
-    """The text for participants who do not agree to take part."""
-    screened_out: str = "Unfortunately you cannot take part in this study."
-    """The text for participants who are not eligible."""
-    full: str = "This study is full. Thank you for your interest."
-    """The text for participants who arrive after `assignment.target_n` is reached."""
-    failed_checks: str = "Unfortunately your answers did not meet the study's requirements."
-    """The text for participants screened out by a failed check (`quiz.on_fail:
-    screen_out`)."""
-    withdrawn: str = "You have withdrawn from the study. Your answers will not be used."
-    """The text for participants who have withdrawn."""
-    expired: str = "Your session expired because it was idle for too long."
-    """The text for participants whose session expired (idle longer than
-    `flow.idle_timeout_minutes`)."""
-    already_participated: str = (
-        "Our records show that this recruitment id has already taken part in this study, "
+    instructions_title: str = Field(
+        default="Instructions",
+        description="The heading of the instructions page.",
+    )
+    instructions: str = Field(
+        default="You will search buildings together with a robot scout. Entering a dangerous building "
+        "without protective gear injures you.",
+        description="The instructions, shown after consent and the surveys placed `pre` (with the "
+        "bonus rule, if any).",
+    )
+    debrief_title: str = Field(default="Thank you", description="The heading of the debrief page.")
+    debrief: str = Field(
+        default="Thank you for taking part.",
+        description="The debrief at the end of the study; reveal here any deception the conditions "
+        "used.",
+    )
+    withdraw_offer: str = Field(
+        default="If you now wish to withdraw your data from the study, you can do so below; "
+        "you will still be paid.",
+        description="Shown under the debrief: the offer to withdraw one's data, with a button to "
+        "do so.",
+    )
+    eligibility_title: str = Field(
+        default="Before we begin",
+        description="The heading of the eligibility page.",
+    )
+    eligibility: str = Field(
+        default="Please answer a few questions first.",
+        description="The text above the eligibility questions.",
+    )
+    quiz_title: str = Field(
+        default="Check your understanding",
+        description="The heading of the comprehension quiz.",
+    )
+    quiz: str = Field(
+        default="Please answer these questions about the instructions.",
+        description="The text above the quiz questions.",
+    )
+    completion: str = Field(
+        default="You have completed the study. Thank you!",
+        description="The last page's text for participants who complete the study (with the "
+        "completion code).",
+    )
+    declined: str = Field(
+        default="You chose not to take part. Thank you for your time.",
+        description="The text for participants who do not agree to take part.",
+    )
+    screened_out: str = Field(
+        default="Unfortunately you cannot take part in this study.",
+        description="The text for participants who are not eligible.",
+    )
+    full: str = Field(
+        default="This study is full. Thank you for your interest.",
+        description="The text for participants who arrive after `assignment.target_n` is reached.",
+    )
+    failed_checks: str = Field(
+        default="Unfortunately your answers did not meet the study's requirements.",
+        description="The text for participants screened out by a failed check (`quiz.on_fail: "
+        "screen_out`).",
+    )
+    withdrawn: str = Field(
+        default="You have withdrawn from the study. Your answers will not be used.",
+        description="The text for participants who have withdrawn.",
+    )
+    expired: str = Field(
+        default="Your session expired because it was idle for too long.",
+        description="The text for participants whose session expired (idle longer than "
+        "`flow.idle_timeout_minutes`).",
+    )
+    already_participated: str = Field(
+        default="Our records show that this recruitment id has already taken part in this study, "
         "or started it in another browser. Each person can take part only once. To continue "
         "a session you started, open the study in the same browser, or use the link from "
-        "your recruitment site again (it carries your session)."
+        "your recruitment site again (it carries your session).",
+        description="The refusal page's text for a recruitment id that has already taken part, or "
+        "started in another browser.",
     )
-    """The refusal page's text for a recruitment id that has already taken part, or
-    started in another browser."""
-    contact: str | None = Field(default=None, max_length=500)
-    """Who participants can write to (a name and e-mail address), shown on refusal pages
-    such as `already_participated`. Omitted: no contact is shown."""
-    robot_name: str = "Scout"
-    """The robot's name, shown above its messages in the missions."""
-    variants: list[TextVariant] = Field(default_factory=list)
-    """Condition-specific consent, instructions, debrief or withdrawal texts: the first
-    variant whose `when` matches the participant's condition and sets the text wins."""
-    questions: dict[str, str] = Field(default_factory=dict)
-    """The labels of the buttons that ask the robot for an explanation (`on_demand`), by
-    template id, e.g. `{O: How reliable are your sensors?}`. Omitted: a built-in label for
-    every explanation."""
+    contact: str | None = Field(
+        default=None,
+        max_length=500,
+        description="Who participants can write to (a name and e-mail address), shown on refusal "
+        "pages such as `already_participated`. Omitted: no contact is shown.",
+    )
+    robot_name: str = Field(
+        default="Scout",
+        description="The robot's name, shown above its messages in the missions.",
+    )
+    variants: list[TextVariant] = Field(
+        default_factory=list,
+        description="Condition-specific consent, instructions, debrief or withdrawal texts: the "
+        "first variant whose `when` matches the participant's condition and sets the text wins.",
+    )
+    questions: dict[str, str] = Field(
+        default_factory=dict,
+        description="The labels of the buttons that ask the robot for an explanation "
+        "(`on_demand`), by template id, e.g. `{O: How reliable are your sensors?}`. Omitted: a "
+        "built-in label for every explanation.",
+    )
     ui: dict[str, str] = Field(
         default_factory=dict,
         description="Your own wording of interface labels and messages, by key: "
