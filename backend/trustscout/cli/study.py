@@ -10,7 +10,6 @@ from typing import Any
 from trustscout.cli.common import CommandError, emit_json
 from trustscout.study.conditions import UnknownCondition, cells, find_cell
 from trustscout.study.config import StudyConfig, load_file
-from trustscout.study.config import reference as config_reference
 from trustscout.study.preview import preview_cell
 
 
@@ -74,12 +73,16 @@ def validate(args: argparse.Namespace) -> int:
 
 
 def schema(args: argparse.Namespace) -> int:
-    sys.stdout.write(config_reference.schema_text())
+    from trustscout.study.config.reference import schema_text  # only this command needs it
+
+    sys.stdout.write(schema_text())
     return 0
 
 
 def reference(args: argparse.Namespace) -> int:
-    sys.stdout.write(config_reference.render())
+    from trustscout.study.config.reference import render
+
+    sys.stdout.write(render())
     return 0
 
 
