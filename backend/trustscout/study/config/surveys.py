@@ -50,7 +50,7 @@ class ItemCfg(Frozen):
     )
     type: ItemType = Field(
         description="The kind of answer: `likert` (one of `points` points), `slider` (0–100 "
-        "unless `min`/ `max` say otherwise), `tlx` (NASA-TLX, 0–100 in steps of 5), `choice` "
+        "unless `min` and `max` say otherwise), `tlx` (NASA-TLX, 0–100 in steps of 5), `choice` "
         "(one or several of `options`), `numeric` (a typed number), `text` (free text) or "
         "`sensor_estimate` (the participant's estimate, in percent, of a sensor's miss or "
         "false-alarm rate).",
