@@ -32,9 +32,38 @@ def group_cpu(pgid: int) -> float:
     return sum(_ticks(f) for _, f in _processes() if int(f[2]) == pgid) / TICK  # fields: state ppid pgrp ...
 
 
-def postgres_cpu() -> float:
-    """utime + stime of every process named ``postgres`` (the backends serving the test)."""
-    return sum(_ticks(f) for name, f in _processes() if name.startswith("postgres")) / TICK
+#: PostgreSQL's own processes that work for every database's writes (WAL, checkpoints).
+SHARED = ("walwriter", "checkpointer", "background writer")
+
+
+def _title(pid: str) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def postgres_cpu(database: str | None = None) -> float:
+    """utime + stime of every process named ``postgres`` (the backends serving the test).
+
+    With ``database``, only that database's backends (their process title names it) and the
+    WAL writer, checkpointer and background writer: on a machine shared with other users of
+    the same server, their backends are not the benchmark's cost.
+    """
+    total = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        if not text[text.index("(") + 1:text.rindex(")")].startswith("postgres"):
+            continue
+        if database is not None:
+            title = _title(stat.parent.name)
+            if f" {database} " not in title and not any(s in title for s in SHARED):
+                continue
+        total += _ticks(text.rsplit(")", 1)[1].split())
+    return total / TICK
 
 
 def own_cpu() -> float:

@@ -113,12 +113,13 @@ def latency_table(records: list[SessionRecord], wall: float) -> dict[str, Any]:
 class CpuMeter:
     """CPU milliseconds per request, split by who spent them, over one measured run."""
 
-    def __init__(self, server_pgid: int, postgres: bool) -> None:
-        self.pgid, self.postgres = server_pgid, postgres
+    def __init__(self, server_pgid: int, postgres: str | None) -> None:
+        self.pgid, self.postgres = server_pgid, postgres  # postgres: the database's name
 
     def read(self) -> tuple[float, float, float, float, float]:
         busy, total = machine_busy()
-        return (group_cpu(self.pgid), own_cpu(), postgres_cpu() if self.postgres else 0.0, busy, total)
+        pg = postgres_cpu(self.postgres) if self.postgres else 0.0
+        return (group_cpu(self.pgid), own_cpu(), pg, busy, total)
 
     def per_request(self, before: tuple[float, ...], after: tuple[float, ...], requests: int) -> dict[str, float]:
         d = [a - b for a, b in zip(after, before, strict=True)]
@@ -138,8 +139,19 @@ def wave(url: str, slug: str, key: AnswerKey, n: int, over: float, think: tuple[
                                    think=lambda r: think_between(think[0], think[1], r)))
     out = latency_table(records, time.perf_counter() - t0)
     out.update(participants=n, arrival_seconds=over, think_seconds=list(think),
-               cpu=meter.per_request(before, meter.read(), out["requests"]))
+               cpu=meter.per_request(before, meter.read(), out["requests"]),
+               participant_rps=participant_rate(records))
     return out
+
+
+def participant_rate(records: list[SessionRecord]) -> float:
+    """Median over completed sessions of requests per second, first request sent to last answered."""
+    rates = []
+    for r in records:
+        if r.completed and len(r.requests) > 1:
+            span = r.requests[-1].started + r.requests[-1].seconds - r.requests[0].started
+            rates.append(len(r.requests) / span)
+    return pct(rates, 50) if rates else 0.0
 
 
 def saturation(url: str, slug: str, key: AnswerKey, levels: list[int], per_level: int,
@@ -179,7 +191,7 @@ def run_one(kind: str, args: argparse.Namespace) -> dict[str, Any]:
         result: dict[str, Any] = {"database": kind}
         with LocalServer(url, workers=args.workers, log=tmp / "server.log") as srv:
             assert srv.proc is not None
-            meter = CpuMeter(os.getpgid(srv.proc.pid), postgres=kind == "postgres")
+            meter = CpuMeter(os.getpgid(srv.proc.pid), postgres=url.rsplit("/", 1)[1] if kind == "postgres" else None)
             lean = args.client == "lean"
             if not args.no_wave:
                 print(f"[{kind}] wave: {args.participants} participants over {args.over:g} s", file=sys.stderr)
@@ -206,7 +218,8 @@ def markdown(results: list[dict[str, Any]], workers: int) -> str:
             c = w["cpu"]
             lines += ["", f"CPU per request: server {c['server_ms']:.2f} ms, bots {c['bots_ms']:.2f} ms, "
                       f"postgres {c['postgres_ms']:.2f} ms; machine busy {c['machine_busy']:.0%}; "
-                      f"{w['rps']:.0f} req/s on average", ""]
+                      f"{w['rps']:.0f} req/s on average; a participant sent "
+                      f"{w.get('participant_rps', 0):.3f} req/s (median)", ""]
         s = res.get("saturation")
         if s:
             lines += [f"**{res['database']}: saturation** (no think time)", "",
