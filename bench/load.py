@@ -189,7 +189,8 @@ def run_one(kind: str, args: argparse.Namespace) -> dict[str, Any]:
         _cli("study", "load", str(cfg_path), "--activate", env=env)
         key = AnswerKey.from_config(load_file(cfg_path))
         result: dict[str, Any] = {"database": kind}
-        with LocalServer(url, workers=args.workers, log=tmp / "server.log") as srv:
+        # a busy shared machine can take most of a minute to start two workers
+        with LocalServer(url, workers=args.workers, log=tmp / "server.log", startup_timeout=120) as srv:
             assert srv.proc is not None
             meter = CpuMeter(os.getpgid(srv.proc.pid), postgres=url.rsplit("/", 1)[1] if kind == "postgres" else None)
             lean = args.client == "lean"

@@ -75,7 +75,11 @@ class LocalServer:
         self.proc = subprocess.Popen(
             self.command(), env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
         )
-        self.wait_healthy()
+        try:
+            self.wait_healthy()
+        except BaseException:  # not answering in time: stop it, or it outlives the caller
+            self.stop()
+            raise
         return self
 
     def wait_healthy(self) -> None:
