@@ -17,7 +17,8 @@ The arithmetic, in one place:
   request (Erlang C; the response time is the hypoexponential sum of wait and service);
 - fixed latency on top: statements × network round trip, one WAL flush per commit;
 - limits that do not shrink with more cores: the per-study arrival lock, connections, the
-  WAL flush rate, one database.
+  WAL flush rate, one database (``bench/pg_footprint.py`` measures statements, writing
+  commits, the arrival lock's hold and bytes per participant; ``var/bench/pg-footprint.json``).
 Exponential service times are pessimistic here: measured request times at one bot have a
 p99 about 3× their median, an exponential's is 6.6×.
 """
@@ -58,15 +59,15 @@ class Inputs:
     source: str = ""
 
 
-def from_load(path: Path = LOAD, footprint: Path = FOOTPRINT) -> Inputs:
-    """Medians over the measured runs in ``bench/load.py``'s JSON (wave and saturation levels),
-    and ``bench/pg_footprint.py``'s figures when its JSON is there."""
-    data = json.loads(path.read_text())
-    wave, levels = data.get("wave"), data.get("saturation", {}).get("levels", [])
-    if not wave or not levels:
-        raise SystemExit(f"{path}: needs a wave and saturation levels (python -m bench.load --db postgres)")
-    # PostgreSQL's share: the saturation levels only; in a wave the pool's overflow
-    # connections come and go and their CPU is lost with them (a lower bound there).
+def from_load(paths: list[Path] | None = None, footprint: Path = FOOTPRINT) -> Inputs:
+    """Medians over the measured runs in ``bench/load.py``'s JSON files (waves and saturation
+    levels), and ``bench/pg_footprint.py``'s figures when its JSON is there."""
+    files = [json.loads(p.read_text()) for p in (paths or [LOAD])]
+    waves = [d["wave"] for d in files if d.get("wave")]
+    levels = [lv for d in files for lv in d.get("saturation", {}).get("levels", [])]
+    if not waves or not levels:
+        raise SystemExit("needs a wave and saturation levels (python -m bench.load --db postgres)")
+    wave = waves[0]
     per = wave["requests"] / wave["participants"]
     think = sum(wave["think_seconds"]) / 2
     extra: dict[str, Any] = {}
@@ -76,15 +77,17 @@ def from_load(path: Path = LOAD, footprint: Path = FOOTPRINT) -> Inputs:
                  "bytes_per_participant": fp["bytes_per_participant"]}
         if fp.get("arrival_lock_ms_p50"):
             extra["arrival_lock_ms"] = fp["arrival_lock_ms_p50"]
+    busy = ", ".join(f"{w['cpu']['machine_busy']:.0%}" for w in waves)
     return Inputs(
-        app_ms=statistics.median([wave["cpu"]["server_ms"]] + [lv["cpu"]["server_ms"] for lv in levels]),
+        app_ms=statistics.median([w["cpu"]["server_ms"] for w in waves] + [lv["cpu"]["server_ms"] for lv in levels]),
+        # PostgreSQL's share: the saturation levels only; in a wave the pool's overflow
+        # connections come and go and their CPU is lost with them (a lower bound there).
         pg_ms=statistics.median(lv["cpu"]["postgres_ms"] for lv in levels),
         # at p99 ≤ 50 ms a session lasts its think times: one request, then one per think
         rate=per / ((per - 1) * think),
-        measured_rate=wave.get("participant_rps", 0.0),
+        measured_rate=statistics.median(w.get("participant_rps", 0.0) for w in waves),
         requests_per_session=per,
-        source=f"{path.name}: {data.get('machine', '')}; machine busy in the wave "
-               f"{wave['cpu']['machine_busy']:.0%}",
+        source=f"{len(files)} run(s) of bench.load, {files[0].get('machine', '')}; machine busy in the wave {busy}",
         **extra,
     )
 
@@ -150,7 +153,9 @@ def plan(inp: Inputs, participants: int) -> dict[str, Any]:
     lc, lc_p99 = cores_for(app_busy, inp.app_ms, budget, inp.ceiling, shared=True)
     session_s = inp.requests_per_session / inp.rate
     arrivals = participants / session_s  # per second, steady state (everyone replaced as they finish)
-    in_db = lam * (inp.pg_ms + fixed) / 1000  # Little's law: requests inside the database at once
+    # Little's law: connections in use at once; a request holds its connection for its whole
+    # transaction, and the app's own work runs inside it (submit is one db.write())
+    in_db = lam * (inp.app_ms + inp.pg_ms + fixed) / 1000
     return {
         "participants": participants, "requests_per_s": lam, "budget_ms": budget, "fixed_ms": fixed,
         "app": {"busy_cores": app_busy, "round_robin": {"cores": rr, "p99_ms": rr_p99},
@@ -193,7 +198,7 @@ def markdown(inp: Inputs, plans: list[dict[str, Any]]) -> str:
         "An app process's p99 (M/M/1, S = app CPU per request) by utilisation: "
         + ", ".join(f"ρ {r:.0%} → {p:.0f} ms" for r, p in rho_table(inp)) + ".", "",
         "| participants | req/s | app cores busy | app cores, round-robin (p99) | app cores, least_conn (p99) "
-        "| PostgreSQL cores (ρ, p99) | budget left for the app | in the database at once "
+        "| PostgreSQL cores (ρ, p99) | budget left for the app | connections in use "
         "| max_connections, pool 10+20 direct | WAL flushes/s | data | arrivals/s · study lock busy |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
@@ -211,7 +216,7 @@ def markdown(inp: Inputs, plans: list[dict[str, Any]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m bench.capacity")
-    p.add_argument("--load", type=Path, default=LOAD, help="bench/load.py's PostgreSQL JSON.")
+    p.add_argument("--load", type=Path, nargs="+", default=[LOAD], help="bench/load.py's PostgreSQL JSON (several: medians over all).")
     p.add_argument("--participants", type=lambda s: [int(x) for x in s.split(",")], default=[5000, 20000])
     names = ("app-ms", "pg-ms", "rate", "statements", "rtt-ms", "flush-ms", "ceiling", "arrival-lock-ms")
     for name in names:
