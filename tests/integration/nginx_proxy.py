@@ -108,24 +108,36 @@ class Nginx:
     def _run(self, *args: str, **kwargs: object) -> subprocess.Popen[bytes]:
         who = {} if self.user is None else {"user": self.user, "group": self.group, "extra_groups": []}
         cmd = [self.binary, "-p", str(self.prefix), "-c", str(self.conf), "-e", str(self.prefix / "error.log"), *args]
-        return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **who, **kwargs)  # type: ignore[call-overload,no-any-return]
+        kwargs.setdefault("stdout", subprocess.PIPE)
+        return subprocess.Popen(cmd, stderr=subprocess.STDOUT, **who, **kwargs)  # type: ignore[call-overload,no-any-return]
 
     def start(self) -> Nginx:
         check = self._run("-t")
         out = check.communicate(timeout=30)[0].decode(errors="replace")
         assert check.returncode == 0, f"nginx rejects the rendered deploy/nginx.conf:\n{out}"
-        self.proc = self._run("-g", "daemon off;", start_new_session=True)
-        deadline = time.monotonic() + 20
+        with (self.log_dir / "nginx-stdout.log").open("ab") as out:  # never a pipe nobody reads
+            self.proc = self._run("-g", "daemon off;", start_new_session=True, stdout=out)
+        try:
+            self._wait_healthy()
+        except BaseException:  # stopped here: __exit__ does not run when __enter__ fails
+            self.stop()
+            raise
+        return self
+
+    def _wait_healthy(self) -> None:
+        assert self.proc is not None
+        deadline = time.monotonic() + 30
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
-                raise AssertionError(f"nginx exited at start: {self.proc.stdout.read().decode()}")  # type: ignore[union-attr]
+                said = (self.log_dir / "nginx-stdout.log").read_text(errors="replace") + self.errors()
+                raise AssertionError(f"nginx exited at start: {said}")
             try:
                 if httpx.get(f"{self.url}/api/v1/health", timeout=2).status_code == 200:
-                    return self
+                    return
             except httpx.TransportError:
                 pass
             time.sleep(0.1)
-        raise AssertionError(f"nginx did not answer on {self.url} within 20 s")
+        raise AssertionError(f"nginx did not answer on {self.url} within 30 s")
 
     def log(self) -> list[Logged]:
         out = []
