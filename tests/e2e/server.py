@@ -1,5 +1,5 @@
 """The server for browser runs, started with the shared test support (tests/support): a
-fresh migrated SQLite file, the demo study and a variant of it loaded, ``trustscout serve``
+fresh migrated SQLite file, every shipped study and a variant of the demo loaded, ``trustscout serve``
 on a free 127.0.0.1 port, stopped on exit."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from tests.support.databases import DEMO, fresh_database, load_config
+from tests.support.databases import DEMO, ROOT, fresh_database, load_config
 from tests.support.server import serving
 
 CHROMIUM = "/usr/bin/chromium"
@@ -22,6 +22,9 @@ CHROMIUM_ARGS = [
 #: The demo with the transparent condition for everyone (questions on demand), a
 #: prediction before every other building (practice included) and a shorter report hold.
 ASK_SLUG = "demo_ask"
+#: Every shipped study; the demo is loaded as it is, the others too (map screens are checked
+#: for each of them).
+SHIPPED = sorted((ROOT / "experiment_configs").glob("*.yaml"))
 
 
 @dataclass(frozen=True)
@@ -43,5 +46,8 @@ def running_server(tmp: Path) -> Iterator[Server]:
     with fresh_database("sqlite", tmp) as url:
         load_config(url, DEMO)
         load_config(url, ask_variant())
+        for path in SHIPPED:
+            if path != DEMO:
+                load_config(url, path)
         with serving(url, log=tmp / "server.log") as srv:
             yield Server(srv.url, url)

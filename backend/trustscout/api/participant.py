@@ -14,6 +14,9 @@ from trustscout.api.schemas import (
     ConflictProblem,
     CurrentOut,
     EventsIn,
+    JumpIn,
+    JumpOut,
+    MissionsOut,
     Problem,
     QuestionIn,
     QuestionOut,
@@ -26,7 +29,7 @@ from trustscout.api.schemas import (
 )
 from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import participant as flow
-from trustscout.services import studies
+from trustscout.services import studies, test_jump
 from trustscout.signing import server_key
 
 router = APIRouter(prefix="/api/v1", tags=["participant"], route_class=StrictJSONRoute)
@@ -87,3 +90,19 @@ async def events(body: EventsIn, db: DbDep, token: TokenDep) -> Response:
 @router.post("/session/withdraw", response_model=WithdrawOut, responses=ERRORS)
 async def withdraw(db: DbDep, token: TokenDep, body: WithdrawIn | None = None) -> Response:
     return JSONBytes(await offload(flow.withdraw, db, token))
+
+
+TEST_ERRORS: dict[int | str, dict[str, Any]] = {**ERRORS, 403: {
+    "model": Refused, "description": "Not a test session: only test sessions may jump (reason `not_test`)."}}
+
+
+@router.get("/session/missions", response_model=MissionsOut, responses=TEST_ERRORS)
+async def missions(db: DbDep, token: TokenDep) -> Response:
+    """Test sessions: the study's missions, each played, current or open to jump to."""
+    return JSONBytes(await offload(test_jump.missions, db, token))
+
+
+@router.post("/session/jump", response_model=JumpOut, responses=TEST_ERRORS)
+async def jump(body: JumpIn, db: DbDep, token: TokenDep) -> Response:
+    """Test sessions: skip ahead to a mission's briefing (skipped missions are recorded)."""
+    return JSONBytes(await offload(test_jump.jump, db, token, body.seq, body.mission))

@@ -56,11 +56,41 @@ class ArriveOut(BaseModel):
     step: StepOut
     ui: dict[str, str]
     resumed: bool
+    #: Present (true) only for a test session.
+    test: bool | None = None
 
 
 class CurrentOut(BaseModel):
     step: StepOut
     ui: dict[str, str]
+    test: bool | None = None
+
+
+class JumpIn(Closed):
+    """Test sessions only: skip ahead to a mission (``seq`` is the step on screen)."""
+
+    seq: int = Field(ge=1, le=1_000_000)
+    mission: int = Field(ge=0, le=10_000)
+
+
+class MissionEntry(BaseModel):
+    index: int
+    id: str
+    name: str
+    practice: bool
+    state: Literal["played", "current", "open"]
+    can_jump: bool
+
+
+class MissionsOut(BaseModel):
+    seq: int
+    missions: list[MissionEntry]
+    #: Why no mission can be jumped to now (None: the open ones can).
+    reason: str | None
+
+
+class JumpOut(BaseModel):
+    step: StepOut
 
 
 class SubmitIn(Closed):

@@ -39,7 +39,12 @@ def new_token(ctx: Ctx) -> str:
 
 
 def envelope(ctx: Ctx) -> dict[str, Any]:
-    return {"step": ctx.sess.current_step, "ui": ctx.cfg.texts.ui_strings()}
+    return {"step": ctx.sess.current_step, "ui": ctx.cfg.texts.ui_strings(), **test_marker(ctx)}
+
+
+def test_marker(ctx: Ctx) -> dict[str, Any]:
+    """``{"test": true}`` for a test session (the page shows its banner and mission jump)."""
+    return {"test": True} if ctx.sess.test else {}
 
 
 def move_to(ctx: Ctx, pos: Position, chosen: int | None = None) -> None:

@@ -65,7 +65,7 @@ def _render(ctx: Ctx, pos: Position) -> dict[str, Any]:
     if ph == P.INSTRUCTIONS:
         return steps.instructions_step(cfg, ctx.factors())
     if ph == P.QUIZ:
-        return steps.quiz_step(cfg, pos.quiz_attempt)
+        return quiz_step(ctx, pos)
     if ph == P.DEBRIEF:
         return steps.debrief_step(cfg, ctx.factors())
     if ph in SURVEY_PLACEMENT:
@@ -74,6 +74,16 @@ def _render(ctx: Ctx, pos: Position) -> dict[str, Any]:
         return steps.survey_step(cfg, sid, placement(ctx, pos), survey_order(ctx, pos, sid), mission,
                                  ctx.sess.flags.get("probe_trigger", []))
     return _mission_step(ctx, pos)
+
+
+def quiz_step(ctx: Ctx, pos: Position) -> dict[str, Any]:
+    """The quiz; a retake (an attempt failed, one left) carries the instructions, so the
+    participant can read them again before answering."""
+    step = steps.quiz_step(ctx.cfg, pos.quiz_attempt)
+    if pos.quiz_attempt > 0:
+        shown = steps.instructions_step(ctx.cfg, ctx.factors())
+        step["instructions"] = {k: shown[k] for k in ("title", "text", "bonus")}
+    return step
 
 
 def _mission_step(ctx: Ctx, pos: Position) -> dict[str, Any]:

@@ -42,12 +42,14 @@ def check_item(item: ItemCfg, value: Any) -> str | None:
             return "must be a number"
         lo, hi = item.bounds()
         if (lo is not None and x < lo) or (hi is not None and x > hi):
-            return f"must lie between {lo:g} and {hi:g}"
+            return range_message(item, lo, hi)
         grid = item.grid()
         if grid is not None:
             base = lo if lo is not None else 0.0
             k = (x - base) / grid
             if abs(k - round(k)) > 1e-9:
+                if t == "numeric" and item.integer:
+                    return range_message(item, lo, hi)
                 return f"must be a multiple of {grid:g} from {base:g}"
         return None
     if t == "choice":
@@ -66,6 +68,19 @@ def check_item(item: ItemCfg, value: Any) -> str | None:
             return f"must be at most {item.max_length} characters"
         return None
     return f"unknown item type {t!r}"
+
+
+def range_message(item: ItemCfg, lo: float | None, hi: float | None) -> str:
+    """What a number answer to ``item`` must be, with its range ("must be a whole number from
+    0 to 120"), as the participant's page says it too."""
+    what = "a whole number" if item.type == "numeric" and item.integer else "a number"
+    if lo is not None and hi is not None:
+        return f"must be {what} from {lo:g} to {hi:g}"
+    if lo is not None:
+        return f"must be {what} of at least {lo:g}"
+    if hi is not None:
+        return f"must be {what} of at most {hi:g}"
+    return f"must be {what}"
 
 
 def check_answers(

@@ -78,6 +78,9 @@ export class Api {
     return this.request("POST", "/session/questions", { seq, question, client_time: clientTime });
   }
   async withdraw() { return (await this.request("POST", "/session/withdraw", {})).step; }
+  /** Test sessions only (403 otherwise): the missions, and a jump to one of them. */
+  missions() { return this.request("GET", "/session/missions"); }
+  async jump(seq, mission) { return (await this.request("POST", "/session/jump", { seq, mission })).step; }
   events(events, { keepalive = false } = {}) {
     return this.request("POST", "/session/events", { events }, { keepalive, retry: !keepalive });
   }

@@ -9,6 +9,7 @@ import { EventLog } from "./events.js";
 import { PAGES, TERMINAL } from "./pages.js";
 import { renderSurvey, renderQuiz } from "./survey.js";
 import { renderEncounter, renderOutcome, renderMove, renderPrediction } from "./mission.js";
+import { enableTestMode } from "./testmode.js";
 
 const RENDERERS = {
   ...PAGES,
@@ -129,10 +130,19 @@ async function recover(err) {
   fatal(err);
 }
 
+/** A test session (the server says so): the TEST banner and the mission jump, and no
+ * redirect to the recruitment site at the end. */
+function testMode(out) {
+  if (!out || out.test !== true) return;
+  shell.test = true;
+  enableTestMode({ api, S, current: () => current, show, recover });
+}
+
 async function resync() {
   try {
     const out = await api.current();
     applyUi(out.ui);
+    testMode(out);
     await show(out.step);
   } catch (err) {
     if (err instanceof ApiError && err.status === 404) { api.store.clear(); return start(); }
@@ -168,6 +178,7 @@ async function start() {
   try {
     const out = await api.start(shell.slug, params, ctx.screen());
     applyUi(out.ui);
+    testMode(out);
     return await show(out.step);
   } catch (err) {
     if (err instanceof ApiError && err.status === 403 && err.body.reason === "already_participated") {

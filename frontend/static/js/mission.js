@@ -8,6 +8,7 @@
 
 import { h, fmt, afterPaint, viewport } from "./dom.js";
 import { askPanel } from "./ondemand.js";
+import { watchLabels } from "./labels.js";
 
 const FOUND = { none: "found-none", armed: "found-armed", nbc: "found-nbc" };
 const memory = { mission: null, at: null, encounter: null };  // what the last screen showed
@@ -35,10 +36,11 @@ function townMap(step, ctx, choose = null) {
     const state = b.current ? "current" : b.visited ? "visited" : "";
     const name = b.name + (b.visited ? ` (${ctx.S.map_visited})` : b.current ? ` (${ctx.S.map_current})` : "");
     const art = h("img", { src: ctx.art(state ? `building-${state}` : "building"), alt: "" });
-    const label = h("span", { class: "map-label" }, b.visited ? `✓ ${b.name}` : b.name);
-    const edge = b.x < 110 ? " map-building-west" : b.x > 890 ? " map-building-east" : "";
-    const attrs = { class: `map-building${state ? " map-building-" + state : ""}${edge}`, style: { "--x": b.x, "--y": b.y },
-      "data-building": b.id };
+    // Laid out by labels.js; the full name stays in the title (tooltip) and the aria-label.
+    const label = h("span", { class: "map-label", "data-testid": "map-label", "aria-hidden": "true" },
+      b.visited ? `✓ ${b.name}` : b.name);
+    const attrs = { class: `map-building${state ? " map-building-" + state : ""}`, style: { "--x": b.x, "--y": b.y },
+      "data-building": b.id, title: b.name };
     if (choose && !b.visited && !b.current) {
       return h("button", { ...attrs, type: "button", "aria-label": name, onclick: () => choose(b) }, art, label);
     }
@@ -53,7 +55,9 @@ function townMap(step, ctx, choose = null) {
     marker.style.setProperty("--y", from.y);
   }
   const map = h("div", { class: "map", role: "group", "aria-label": choose ? ctx.S.map_choose : ctx.S.map_label },
-    h("img", { class: "map-bg", src: ctx.art("town"), alt: "" }), items, marker);
+    h("img", { class: "map-bg", src: ctx.art("town"), alt: "" }),
+    h("img", { class: "map-compass", src: ctx.art("compass"), alt: "", "data-testid": "map-compass" }), items, marker);
+  watchLabels(map);
   map.moveMarker = () => {
     if (current) {
       marker.style.setProperty("--x", current.x);

@@ -32,6 +32,10 @@ export function askPanel(step, ctx, answerArea) {
           h("p", {}, out.answer));
         pending.replaceWith(shown);
         shown.scrollIntoView({ block: "nearest" });
+        // The button just pressed is disabled, which would drop focus to <body>: focus moves
+        // to the answer (inside the panel's live region), so reading goes on from there.
+        shown.setAttribute("tabindex", "-1");
+        shown.focus({ preventScroll: true });
         button.setAttribute("aria-pressed", "true");
       } catch (err) {
         pending.replaceWith(ctx.error(err.message));

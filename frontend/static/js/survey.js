@@ -72,12 +72,33 @@ function numericItem(item, ctx) {
     h("label", { for: inputId }, itemLabel(item), requiredMark(item, ctx)), range,
     h("span", { class: "numeric-input" }, input, item.unit ? h("span", { class: "muted" }, ` ${item.unit}`) : null));
   field.read = () => {
-    if (input.value.trim() === "" || !input.checkValidity()) return null;
-    const n = Number(input.value);
-    return item.integer && !Number.isInteger(n) ? null : n;
+    if (input.value.trim() === "" || field.invalid()) return null;
+    return Number(input.value);
+  };
+  /** Why what is typed is no answer (its range, or "a whole number"), null if it is one or empty. */
+  field.invalid = () => {
+    const typed = input.value.trim();
+    if (typed === "" && !input.validity.badInput) return null;
+    const n = Number(typed);
+    const bad = input.validity.badInput || !Number.isFinite(n) || typed === ""
+      || (item.min !== undefined && item.min !== null && n < item.min)
+      || (item.max !== undefined && item.max !== null && n > item.max)
+      || (item.integer && !Number.isInteger(n)) || !input.checkValidity();
+    return bad ? rangeMessage(item, ctx) : null;
   };
   field.focusTarget = () => input;
   return field;
+}
+
+/** "Please enter a whole number from 0 to 120" (the server's 422 says the same range). */
+function rangeMessage(item, ctx) {
+  const has = (v) => v !== undefined && v !== null;
+  if (has(item.min) && has(item.max)) {
+    return fmt(item.integer ? ctx.S.number_out_of_range_integer : ctx.S.number_out_of_range, { min: item.min, max: item.max });
+  }
+  if (has(item.min)) return fmt(ctx.S.number_at_least, { min: item.min });
+  if (has(item.max)) return fmt(ctx.S.number_at_most, { max: item.max });
+  return item.integer ? ctx.S.number_whole : ctx.S.answer_required;
 }
 
 function textItem(item, ctx) {
@@ -131,12 +152,15 @@ export function surveyForm(step, list, ctx, { submitLabel = ctx.S.survey_submit,
     const answers = {};
     const missing = [];
     for (const f of fields) {
-      const value = f.read();
-      const wrong = value === null && f.item.required !== false;
+      const why = f.invalid ? f.invalid() : null;  // typed, but out of range (optional items too)
+      const value = why ? null : f.read();
+      const message = why || (value === null && f.item.required !== false ? ctx.S.answer_required : null);
+      const wrong = message !== null;
       f.classList.toggle("field-missing", wrong);
       f.querySelectorAll("input, textarea, select").forEach((i) => i.setAttribute("aria-invalid", String(wrong)));
       let note = f.querySelector(".field-error");
-      if (wrong && !note) f.append(note = h("p", { class: "field-error" }, ctx.S.answer_required));
+      if (wrong && !note) f.append(note = h("p", { class: "field-error" }));
+      if (wrong) note.textContent = message;
       if (!wrong && note) note.remove();
       if (wrong) missing.push(f);
       if (value !== null) answers[f.item.id] = value;
@@ -170,11 +194,13 @@ export function renderSurvey(step, ctx) {
 
 /**
  * The comprehension quiz: the same form. A failed attempt with attempts left comes back
- * as a new quiz step; the previous result's feedback is shown beside the questions.
+ * as a new quiz step, carrying the instructions: the previous result's feedback is shown
+ * beside the questions, and a button leads back to the instructions, then to the quiz.
  */
 export function renderQuiz(step, ctx) {
   const last = ctx.lastResult && ctx.lastResult.kind === "quiz" ? ctx.lastResult.result : null;
   const failed = last && last.passed === false;
+  const retake = failed || Boolean(step.instructions);  // a reload keeps the retake, not the feedback
   const items = (step.questions || []).map((q) => ({ ...q, type: "choice", required: true }));
   const form = surveyForm(step, items, ctx, { submitLabel: ctx.S.quiz_submit });
   if (failed) {
@@ -186,11 +212,38 @@ export function renderQuiz(step, ctx) {
       }
     }
   }
-  return h("section", { class: "page quiz-page", "data-kind": step.kind },
+  const view = h("section", { class: "page quiz-page", "data-kind": step.kind },
     h("h1", {}, step.title || ctx.S.quiz_title),
-    failed ? h("div", { class: "notice notice-warning", role: "status" },
-      h("span", { class: "notice-title" }, ctx.S.quiz_retry)) : null,
+    retake ? h("div", { class: "notice notice-warning", role: "status" },
+      h("span", { class: "notice-title" }, ctx.S.quiz_retry),
+      step.attempts_left ? h("p", {}, fmt(ctx.S.quiz_attempts_left, { n: step.attempts_left })) : null,
+      step.instructions ? h("div", { class: "actions" }, h("button", { class: "btn btn-secondary", type: "button",
+        "data-testid": "quiz-reread", onclick: () => reread(step, ctx, view) }, ctx.S.quiz_reread)) : null) : null,
     paragraphs(step.text ?? ""),
     step.pass_rule ? h("p", { class: "muted" }, step.pass_rule) : null,
     form);
+  return view;
+}
+
+/** The instructions again, in place of the quiz (its answers kept), with a way back to it. */
+function reread(step, ctx, quiz) {
+  const shown = step.instructions || {};
+  const heading = h("h1", { tabindex: "-1" }, shown.title || ctx.S.instructions_title);
+  const back = h("button", { class: "btn btn-primary btn-large", type: "button", "data-testid": "quiz-retake" },
+    ctx.S.quiz_retake);
+  const page = h("section", { class: "page", "data-kind": "quiz", "data-reread": "instructions" },
+    heading, h("div", { class: "instructions-text" }, paragraphs(shown.text)),
+    shown.bonus ? h("div", { class: "notice" }, paragraphs(shown.bonus)) : null,
+    h("div", { class: "actions" }, back));
+  back.addEventListener("click", () => {
+    page.replaceWith(quiz);
+    const title = quiz.querySelector("h1");
+    title.setAttribute("tabindex", "-1");
+    title.focus();
+    window.scrollTo(0, 0);
+  });
+  ctx.log.add("page", { seq: step.seq, kind: "quiz", reread: "instructions" });
+  quiz.replaceWith(page);
+  heading.focus();
+  window.scrollTo(0, 0);
 }
