@@ -49,3 +49,17 @@ def test_the_quiz_passes_with_the_configured_number_right() -> None:
                    min_correct=1)
     assert grade_quiz(quiz, {"q1": "a", "q2": "a"}) == ({"q1": True, "q2": False}, True)
     assert grade_quiz(quiz, {}) == ({"q1": False, "q2": False}, False)
+
+
+def test_a_number_answer_out_of_range_is_told_the_range() -> None:
+    def why(item: ItemCfg, value: object) -> str:
+        with pytest.raises(PayloadError) as err:
+            check_answers([item], {item.id: value})
+        return err.value.problems[0][1]
+
+    age = ItemCfg(id="age", type="numeric", prompt="p", min=0, max=120, integer=True)
+    assert why(age, 150) == why(age, -1) == why(age, 17.5) == "must be a whole number from 0 to 120"
+    assert why(ItemCfg(id="x", type="numeric", prompt="p", min=1.5, max=9), 10) == "must be a number from 1.5 to 9"
+    # one bound only: said as such (this used to fail formatting the missing bound)
+    assert why(ItemCfg(id="y", type="numeric", prompt="p", min=18), 3) == "must be a number of at least 18"
+    assert why(ItemCfg(id="z", type="numeric", prompt="p", max=5, integer=True), 6) == "must be a whole number of at most 5"

@@ -78,7 +78,7 @@ class MissionEntry(BaseModel):
     id: str
     name: str
     practice: bool
-    state: Literal["played", "current", "open"]
+    state: Literal["played", "current", "skipped", "open"]
     can_jump: bool
 
 

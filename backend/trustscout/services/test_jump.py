@@ -57,9 +57,11 @@ def _listing(ctx: Ctx) -> dict[str, Any]:
     started = _started(ctx)
     current = pos.mission if pos.phase in IN_MISSION or pos.phase == P.MISSION_SURVEY else None
     why = _why_not(ctx)
+    skipped = set(ctx.sess.flags.get("skipped_missions", []))
     missions = []
     for i, m in enumerate(ctx.cfg.all_missions()):
-        state = "current" if i == current else "played" if i <= started else "open"
+        state = ("current" if i == current else "open" if i > started
+                 else "skipped" if m.id in skipped else "played")
         missions.append({"index": i, "id": m.id, "name": m.name, "practice": ctx.plan.is_practice(i),
                          "state": state, "can_jump": why is None and state == "open"})
     return {"seq": ctx.sess.seq, "missions": missions, "reason": why}
