@@ -50,9 +50,8 @@ MAP_BOXES = """() => {
             buildings: map.querySelectorAll(".map-building").length};
 }"""
 
-#: True once the labels were laid out for the map's present width.
-LABELS_LAID = """() => { const m = document.querySelector(".map");
-    return m !== null && m.dataset.labelsWidth === String(m.clientWidth); }"""
+#: Resolves after two frames: a resize is laid out, and whatever reacts to it has run.
+TWO_FRAMES = "() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)))"
 
 
 def intersect(a: dict[str, float], b: dict[str, float]) -> bool:
@@ -66,7 +65,8 @@ def within(inner: dict[str, float], outer: dict[str, float]) -> bool:
 
 def label_problems(page: Page) -> list[str]:
     """What is wrong with the map labels on screen now (empty: nothing)."""
-    page.wait_for_function(LABELS_LAID)
+    page.wait_for_selector(".map")
+    page.evaluate(TWO_FRAMES)
     seen = page.evaluate(MAP_BOXES)
     out: list[str] = []
     if seen["compass"] is None:

@@ -93,7 +93,6 @@ export function layoutLabels(map) {
     e.label.style.left = `${found.rect.left - e.anchor.left}px`;
     e.label.style.top = `${found.rect.top - e.anchor.top}px`;
   }
-  map.dataset.labelsWidth = String(width);
 }
 
 /** Where the scout's marker comes to rest: beside the current building (it may be moving). */
