@@ -15,7 +15,12 @@ import yaml
 from playwright.sync_api import Browser, Page
 
 from tests.e2e.player import QUIZ, Player
-from tests.e2e.screens import AFTER_CONSENT, jump_with_the_control, label_problems, open_test_session
+from tests.e2e.screens import (
+    AFTER_CONSENT,
+    jump_with_the_control,
+    label_problems,
+    open_test_session,
+)
 from tests.e2e.server import ASK_SLUG, SHIPPED, Server
 from trustscout.study.config.loader import load_file
 
