@@ -63,12 +63,16 @@ export function layoutLabels(map) {
   if (!width || !height) return;
   const compass = map.querySelector(".map-compass");
   const fixed = compass ? [grow(box(compass, origin), 2)] : [];
-  const entries = [...map.querySelectorAll(".map-building")].map((el) => {
+  const buildings = [...map.querySelectorAll(".map-building")];
+  for (const el of buildings) {  // all writes first, then all reads: one layout, not one per label
     const label = el.querySelector(".map-label");
     label.classList.remove("map-label-short", "map-label-hidden");
     label.style.removeProperty("width");
     label.style.left = "0px";
     label.style.top = "0px";
+  }
+  const entries = buildings.map((el) => {
+    const label = el.querySelector(".map-label");
     const icon = box(el.querySelector("img"), origin);
     const anchor = box(el, origin);
     return { el, label, icon, anchor, natural: Math.ceil(label.getBoundingClientRect().width), h: label.offsetHeight };
