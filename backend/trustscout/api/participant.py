@@ -28,8 +28,8 @@ from trustscout.api.schemas import (
     WithdrawOut,
 )
 from trustscout.api.strict_json import StrictJSONRoute
+from trustscout.services import mission_jump, studies
 from trustscout.services import participant as flow
-from trustscout.services import studies, test_jump
 from trustscout.signing import server_key
 
 router = APIRouter(prefix="/api/v1", tags=["participant"], route_class=StrictJSONRoute)
@@ -99,10 +99,10 @@ TEST_ERRORS: dict[int | str, dict[str, Any]] = {**ERRORS, 403: {
 @router.get("/session/missions", response_model=MissionsOut, responses=TEST_ERRORS)
 async def missions(db: DbDep, token: TokenDep) -> Response:
     """Test sessions: the study's missions, each played, current or open to jump to."""
-    return JSONBytes(await offload(test_jump.missions, db, token))
+    return JSONBytes(await offload(mission_jump.missions, db, token))
 
 
 @router.post("/session/jump", response_model=JumpOut, responses=TEST_ERRORS)
 async def jump(body: JumpIn, db: DbDep, token: TokenDep) -> Response:
     """Test sessions: skip ahead to a mission's briefing (skipped missions are recorded)."""
-    return JSONBytes(await offload(test_jump.jump, db, token, body.seq, body.mission))
+    return JSONBytes(await offload(mission_jump.jump, db, token, body.seq, body.mission))
