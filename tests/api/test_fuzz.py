@@ -172,6 +172,11 @@ BODIES: dict[tuple[str, str], list[str]] = {
         '{"events": @F, "junk": 1}',
     ],
     ("POST", "/api/v1/session/withdraw"): ['{"x": @F}'],
+    ("POST", "/api/v1/session/jump"): [
+        '{"seq": @S, "mission": 0, "junk": @F}',
+        '{"seq": @S, "mission": @F}',
+    ],
+    ("GET", "/api/v1/session/missions"): ['@F'],
     ("GET", "/api/v1/session"): ['@F'],
     ("GET", "/api/v1/health"): ['@F'],
 }
