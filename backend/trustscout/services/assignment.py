@@ -1,11 +1,15 @@
-"""Arrival: find or create the participant, and assign a condition under a lock.
+"""Arrival (find or create the participant) and assignment (a condition, at consent).
 
-Correct under truly concurrent arrivals: on SQLite the whole arrival runs in one
-``BEGIN IMMEDIATE`` transaction (one writer at a time); on PostgreSQL it takes a
-transaction-scoped advisory lock per study before counting, so two arrivals never read
-the same counts, and the unique ``(study, platform, id_key)`` index makes a second
-identity for one Prolific/MTurk person impossible.  ``label`` links are tags: each arrival
-without a token is a new participant, so two people given one link are never merged.
+A participant is given a condition only when they consent, after eligibility, as CONSORT
+reports it: arrived ≥ eligible ≥ consented ≥ assigned.  Someone who is ineligible,
+declines or leaves before consenting never holds a place in a condition.
+
+Correct under truly concurrent requests: on SQLite each runs in one ``BEGIN IMMEDIATE``
+transaction (one writer at a time); on PostgreSQL an arrival takes a transaction-scoped
+advisory lock per study, and an assignment another one of its own, before counting, so two
+never read the same counts, and the unique ``(study, platform, id_key)`` index makes a
+second identity for one Prolific/MTurk person impossible.  ``label`` links are tags: each
+arrival without a token is a new participant, so two people given one link are never merged.
 """
 
 from __future__ import annotations
@@ -16,13 +20,14 @@ from typing import Any
 
 from sqlalchemy.orm import Session as Db
 
+from trustscout.services.context import Ctx
 from trustscout.services.errors import Invalid, NotFound, Refused
 from trustscout.signing import keyed_hash
 from trustscout.store import repo
 from trustscout.store.base import utcnow
 from trustscout.store.models import Assignment, Identity, Participant, Session
 from trustscout.study.assignment import choose_cell
-from trustscout.study.conditions import cells
+from trustscout.study.conditions import cells, find_cell
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.versions import config_for
@@ -105,7 +110,8 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
         resumed, id_key, attempt_key = _resumable(db, study.id, ident, key, cfg)
         if resumed is not None:
             return resumed, False
-    repo.expire_idle(db, study.id, now - timedelta(minutes=cfg.flow.idle_timeout_minutes), now)
+    idle_cutoff = now - timedelta(minutes=cfg.flow.idle_timeout_minutes)
+    repo.expire_idle(db, study.id, idle_cutoff, now)
     participant = Participant(study_id=study.id, code=participant_code(db), created_at=now)
     db.add(participant)
     db.flush()
@@ -122,25 +128,49 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
     db.add(sess)
     db.flush()
     target = cfg.assignment.target_n
-    if target is not None and not (test or simulated) and repo.counted_total(db, study.id) >= target:
-        sess.status = "screened_out"
+    if target is not None and not (test or simulated) and repo.counted_total(db, study.id, idle_cutoff) >= target:
+        sess.status = "screened_out"  # full already: nobody answers questions in vain
         sess.flags = {"reason": "full"}
         return sess, True
-    conds = repo.conditions(db, version.id)
-    ids = [c.id for c in cells(cfg)]
-    strategy = cfg.assignment.strategy
-    fixed = cfg.assignment.condition
     if condition is not None and test:
-        if condition not in conds:
+        if condition not in repo.conditions(db, version.id):
             raise Invalid([(("body", "condition"), f"unknown condition {condition!r}")])
-        strategy, fixed = "fixed", condition
-    counts = repo.cell_counts(db, study.id, simulated, test)
-    u = secrets.randbelow(2**53) / 2**53
-    choice = choose_cell(strategy, ids, counts, u, fixed)
-    sess.condition_id = conds[choice.cell_id].id
-    db.add(Assignment(session_id=sess.id, strategy=strategy, cell_id=choice.cell_id,
-                      inputs={**choice.inputs, "simulated": simulated, "test": test}, created_at=now))
+        sess.flags = {PREVIEW_CONDITION: condition}  # given at consent, like everyone's
     return sess, True
+
+
+#: The flag holding the condition a researcher's test link asks for, until consent.
+PREVIEW_CONDITION = "preview_condition"
+
+
+def assign(ctx: Ctx) -> bool:
+    """Give a consenting participant their condition; False (nothing assigned) when full.
+
+    Balanced assignment counts the sessions holding a place: completed, or in progress and
+    not idle past the timeout (an abandoned session frees its place before the sweep marks
+    it expired).  The counts seen and the draw are stored with the assignment.
+    """
+    db, sess, cfg = ctx.db, ctx.sess, ctx.cfg
+    repo.lock_assignment(db, sess.study_id)
+    active_since = ctx.now - timedelta(minutes=cfg.flow.idle_timeout_minutes)
+    target = cfg.assignment.target_n
+    real = not (sess.test or sess.simulated)
+    if target is not None and real and repo.counted_total(db, sess.study_id, active_since) >= target:
+        return False
+    strategy, fixed = cfg.assignment.strategy, cfg.assignment.condition
+    wanted = sess.flags.get(PREVIEW_CONDITION) if sess.test else None
+    if wanted is not None:
+        sess.flags = {k: v for k, v in sess.flags.items() if k != PREVIEW_CONDITION}
+        strategy, fixed = "fixed", str(wanted)
+    counts = repo.cell_counts(db, sess.study_id, sess.simulated, sess.test, active_since)
+    u = secrets.randbelow(2**53) / 2**53
+    choice = choose_cell(strategy, [c.id for c in cells(cfg)], counts, u, fixed)
+    sess.condition_id = repo.conditions(db, sess.study_version_id)[choice.cell_id].id
+    ctx.cell = find_cell(cfg, choice.cell_id)
+    db.add(Assignment(session_id=sess.id, strategy=strategy, cell_id=choice.cell_id,
+                      inputs={**choice.inputs, "simulated": sess.simulated, "test": sess.test},
+                      created_at=ctx.now))
+    return True
 
 
 def _screen(screen: dict[str, Any]) -> dict[str, Any]:

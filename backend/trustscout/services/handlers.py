@@ -12,6 +12,7 @@ from typing import Any
 
 from trustscout.domain.robot import Robot
 from trustscout.domain.sensors import ObservationModel
+from trustscout.services.assignment import assign
 from trustscout.services.context import Ctx
 from trustscout.services.errors import Invalid
 from trustscout.services.missions import ensure_run, resolve_encounter, run_setup
@@ -101,7 +102,7 @@ def consent(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
     accept = payload.get("accept")
     if not isinstance(accept, bool):
         raise Invalid([(("payload", "accept"), "must be true or false")])
-    text = ctx.cfg.texts.for_cell("consent", ctx.factors())
+    text = ctx.cfg.texts.consent  # the same for every condition: none is assigned yet
     ctx.db.add(Consent(session_id=ctx.sess.id, study_version_id=ctx.sess.study_version_id,
                        accepted=accept, text_hash=hashlib.sha256(text.encode()).hexdigest(), at=ctx.now))
     flags = dict(ctx.sess.flags)
@@ -113,6 +114,9 @@ def consent(ctx: Ctx, pos: Position, payload: dict[str, Any]) -> Outcome:
             decline_record(ctx.db, ident)
         ctx.sess.screen = {}
         return "decline", None, None
+    if not assign(ctx):  # the condition is given here, to consenting participants only
+        ctx.sess.flags = {**ctx.sess.flags, "reason": "full"}
+        return "full", None, None
     if answers:
         items = {q.id: q for q in ctx.cfg.eligibility.questions}
         for position, (iid, value) in enumerate(answers.items()):

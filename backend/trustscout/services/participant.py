@@ -53,9 +53,15 @@ def move_to(ctx: Ctx, pos: Position, chosen: int | None = None) -> None:
     ctx.sess.current_step = render(ctx, pos)
 
 
+def _left_at(ctx: Ctx) -> None:
+    """Keep the phase an expiring session stood at (the participant flow reports it)."""
+    ctx.sess.flags = {**ctx.sess.flags, "expired_at_phase": ctx.sess.position.get("phase")}
+
+
 def _expire_if_idle(ctx: Ctx) -> bool:
     if ctx.idle_expired():
         ctx.sess.seq += 1
+        _left_at(ctx)
         move_to(ctx, fire(ctx.plan, ctx.pos, "expire"))
         return True
     return False
@@ -65,6 +71,7 @@ def _refresh_terminal(ctx: Ctx) -> None:
     """A session expired by the sweep has its status set but not yet its step."""
     if ctx.sess.status == "expired" and ctx.sess.current_step.get("kind") != "expired":
         ctx.sess.seq += 1
+        _left_at(ctx)
         move_to(ctx, Position(Phase.EXPIRED))
 
 

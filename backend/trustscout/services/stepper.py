@@ -61,7 +61,7 @@ def _render(ctx: Ctx, pos: Position) -> dict[str, Any]:
     if ph == P.ELIGIBILITY:
         return steps.eligibility_step(cfg, pos.screen_too_small)
     if ph == P.CONSENT:
-        return steps.consent_step(cfg, ctx.factors())
+        return steps.consent_step(cfg)
     if ph == P.INSTRUCTIONS:
         return steps.instructions_step(cfg, ctx.factors())
     if ph == P.QUIZ:

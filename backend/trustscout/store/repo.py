@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import Select, bindparam, func, insert, select, update
+from sqlalchemy import Select, and_, bindparam, func, insert, or_, select, update
 from sqlalchemy.orm import Session as Db
 from sqlalchemy.orm import defer
 
@@ -22,8 +22,6 @@ from trustscout.store.models import (
     StudyVersion,
 )
 
-COUNTED = ("in_progress", "completed")
-
 
 def study_by_slug(db: Db, slug: str) -> Study | None:
     return db.scalar(select(Study).where(Study.slug == slug))
@@ -33,6 +31,16 @@ def lock_study(db: Db, study_id: int) -> None:
     """Serialise arrivals to one study (PostgreSQL advisory lock; SQLite's write lock is global)."""
     if db.get_bind().dialect.name == "postgresql":
         db.execute(select(func.pg_advisory_xact_lock(1_000_000 + study_id)))
+
+
+def lock_assignment(db: Db, study_id: int) -> None:
+    """Serialise condition assignments (at consent) within one study.
+
+    A key of its own, not the arrival lock: a consenting request already holds its session's
+    row lock, and an arrival holding the arrival lock may wait for that row (a resume), so
+    sharing one key could deadlock.  Assignment only reads other sessions' rows."""
+    if db.get_bind().dialect.name == "postgresql":
+        db.execute(select(func.pg_advisory_xact_lock(2_000_000 + study_id)))
 
 
 def version(db: Db, version_id: int) -> StudyVersion:
@@ -166,19 +174,28 @@ def expire_idle(db: Db, study_id: int, cutoff: datetime, now: datetime) -> int:
     return int(result.rowcount or 0)  # type: ignore[attr-defined]
 
 
-def cell_counts(db: Db, study_id: int, simulated: bool, test: bool) -> dict[str, int]:
-    """Sessions completed or in progress per cell id, among sessions of the same kind."""
+def _holding(active_since: datetime) -> Any:
+    """Sessions that hold their condition's place: completed, or in progress and active since
+    ``active_since`` (one idle past the timeout has abandoned it, swept or not yet)."""
+    return and_(Session.condition_id.is_not(None),
+                or_(Session.status == "completed",
+                    and_(Session.status == "in_progress", Session.last_activity_at >= active_since)))
+
+
+def cell_counts(db: Db, study_id: int, simulated: bool, test: bool, active_since: datetime) -> dict[str, int]:
+    """Sessions holding a place per cell id, among sessions of the same kind."""
     q = (select(Condition.cell_id, func.count(Session.id))
          .join(Session, Session.condition_id == Condition.id)
-         .where(Session.study_id == study_id, Session.status.in_(COUNTED),
+         .where(Session.study_id == study_id, _holding(active_since),
                 Session.simulated == simulated, Session.test == test)
          .group_by(Condition.cell_id))
     return {cell: int(n) for cell, n in db.execute(q)}
 
 
-def counted_total(db: Db, study_id: int) -> int:
+def counted_total(db: Db, study_id: int, active_since: datetime) -> int:
+    """Real sessions holding a place (``assignment.target_n`` counts these)."""
     return int(db.scalar(select(func.count(Session.id)).where(
-        Session.study_id == study_id, Session.status.in_(COUNTED),
+        Session.study_id == study_id, _holding(active_since),
         Session.simulated.is_(False), Session.test.is_(False))) or 0)
 
 

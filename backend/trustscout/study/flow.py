@@ -47,7 +47,7 @@ TERMINAL = frozenset({P.COMPLETION, P.DECLINED, P.SCREENED_OUT, P.WITHDRAWN, P.E
 TABLE: dict[Phase, dict[str, Phase]] = {
     P.ELIGIBILITY: {"eligible": P.CONSENT, "ineligible": P.SCREENED_OUT,
                     "small_screen": P.ELIGIBILITY, "skip": P.CONSENT},
-    P.CONSENT: {"accept": P.PRE_SURVEY, "decline": P.DECLINED},
+    P.CONSENT: {"accept": P.PRE_SURVEY, "decline": P.DECLINED, "full": P.SCREENED_OUT},
     P.PRE_SURVEY: {"next": P.PRE_SURVEY, "done": P.INSTRUCTIONS, "skip": P.INSTRUCTIONS},
     P.INSTRUCTIONS: {"done": P.QUIZ},
     P.QUIZ: {"pass": P.MISSION_INTRO, "retry": P.QUIZ, "fail": P.MISSION_INTRO,

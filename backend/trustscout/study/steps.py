@@ -58,9 +58,9 @@ def eligibility_step(cfg: StudyConfig, too_small: bool) -> Json:
     }
 
 
-def consent_step(cfg: StudyConfig, factors: Mapping[str, str]) -> Json:
-    return {"kind": "consent", "title": cfg.texts.consent_title,
-            "text": cfg.texts.for_cell("consent", factors)}
+def consent_step(cfg: StudyConfig) -> Json:
+    """The same for every condition: the condition is assigned when consent is given."""
+    return {"kind": "consent", "title": cfg.texts.consent_title, "text": cfg.texts.consent}
 
 
 def instructions_step(cfg: StudyConfig, factors: Mapping[str, str]) -> Json:

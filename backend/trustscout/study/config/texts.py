@@ -3,14 +3,15 @@
 Telling participants "the robot learns" is itself a manipulation, so instructions (and the
 debrief, which must reveal condition-specific deception such as a deliberately broken
 sensor) can be overridden per condition or factor level with ``variants``: the first
-variant whose ``when`` matches the participant's cell and sets a text wins.
+variant whose ``when`` matches the participant's cell and sets a text wins.  The consent
+text cannot vary: the condition is assigned when the participant consents.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from trustscout.study.config.base import Frozen
 
@@ -69,6 +70,14 @@ class TextVariant(Frozen):
     instructions: str | None = None
     debrief: str | None = None
     withdraw_offer: str | None = None
+
+    @field_validator("consent")
+    @classmethod
+    def _same_consent(cls, value: str | None) -> str | None:
+        if value is not None:
+            raise ValueError("the consent text cannot vary by condition: the condition is assigned "
+                             "when the participant consents, so everyone reads texts.consent")
+        return value
 
     @model_validator(mode="after")
     def _sets_something(self) -> TextVariant:
