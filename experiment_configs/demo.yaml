@@ -224,6 +224,14 @@ assignment:
 recruitment:
   platform: any
   completed: {code: DEMO-DONE, redirect_url: "https://app.prolific.com/submissions/complete?cc=DEMO-DONE"}
+  # Declining consent: on Prolific, a completion code whose action is "Request return".
+  declined:
+    code: DEMO-DECLINED
+    redirect_url: "https://app.prolific.com/submissions/complete?cc=DEMO-DECLINED"
+    message: >-
+      You chose not to take part, so nothing you entered will be used. Please return your
+      submission on Prolific (or use the button below) so that your place goes to someone
+      else. Thank you for your time.
   screened_out: {code: DEMO-SCREEN, redirect_url: "https://app.prolific.com/submissions/complete?cc=DEMO-SCREEN"}
   failed_checks: {code: DEMO-FAIL}
   expired: {code: DEMO-EXPIRED}

@@ -35,13 +35,13 @@ TEMPLATE = """{% extends "console/base.html" %}
 {% block body %}
 <h1>How far participants got in {{ slug }}</h1>
 <table data-testid="reached">
-{% for step, n in rows %}<tr><th>{{ step }}</th><td>{{ n }}</td></tr>
+{% for step, parent, n in rows %}<tr><th>{{ step }}</th><td>{{ n }}</td></tr>
 {% endfor %}</table>
 {% endblock %}
 """
 
 
-def reached(db: Database, slug: str) -> list[tuple[str, int]]:   # 1. services/console.py
+def reached(db: Database, slug: str) -> list[tuple[str, str | None, int]]:   # 1. services/console.py
     return views.flow(db, slug)
 
 

@@ -18,9 +18,9 @@ def register(sub: Any) -> None:
     e.add_argument("--include-test", action="store_true", help="Also researchers' test sessions.")
     e.add_argument("--url", help="Database URL (default: DATABASE_URL or var/trustscout.db).")
     e.set_defaults(func=export)
-    p = sub.add_parser("payments", help="Write Prolific bulk-bonus lines and the approve / screen-out lists.")
+    p = sub.add_parser("payments", help="Write Prolific bulk-bonus lines and the approve / screen-out / return lists.")
     p.add_argument("slug")
-    p.add_argument("--out", required=True, help="FILE.csv for the bonus lines; FILE.approve.txt and FILE.screen_out.txt beside it.")
+    p.add_argument("--out", required=True, help="FILE.csv for the bonus lines; FILE.approve.txt, FILE.screen_out.txt and FILE.return.txt beside it.")
     p.add_argument("--url")
     p.set_defaults(func=payments)
 

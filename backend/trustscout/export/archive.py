@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from trustscout.export import participant_rows, rows, tables
+from trustscout.export import flow, participant_rows, rows, tables
 from trustscout.export.columns import Column, Table
 from trustscout.export.writers import table_chunks
 from trustscout.store import export_reads as reads
@@ -72,6 +72,7 @@ def build_tables(ctx: rows.Context) -> list[Table]:
         t("learningupdates", "The robot's learning update after each building (learning conditions).", tables.learning_updates(), rows.learning_rows),
         t("questions", "On-demand questions asked and the robot's answers.", tables.questions(), rows.question_rows),
         t("summary", "Wide: one row per participant with the derived measures and scale scores.", tables.summary(d), participant_rows.summary_rows),
+        t("flow", "The CONSORT participant flow: stage, parent stage, count, in the diagram's order.", tables.flow(), flow.flow_dicts),
     ]
 
 
@@ -96,7 +97,7 @@ def description(ctx: rows.Context, data: list[Table], options: Options) -> dict[
                 pv.pop("propertyID")
                 merged[c.name] = pv
     d = ctx.dims
-    left_out = ["withdrawn participants"]
+    left_out = ["withdrawn participants (counted in the flow table, nothing else)"]
     if not options.include_simulated:
         left_out.append("simulated participants")
     if not options.include_test:

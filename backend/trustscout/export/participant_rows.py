@@ -53,14 +53,15 @@ def _flags(ctx: Context, session: Mapping[str, Any], f: exclusions.Facts) -> dic
     return exclusions.flags(rules, [i for i, _ in ctx.dims.exclusions], f)
 
 
-def per_participant(ctx: Context, with_encounters: bool) -> Iterator[tuple[dict[str, Any], exclusions.Facts, list[dict[str, Any]], list[dict[str, Any]]]]:
+def per_participant(ctx: Context, with_encounters: bool, with_answers: bool = True) -> Iterator[tuple[dict[str, Any], exclusions.Facts, list[dict[str, Any]], list[dict[str, Any]]]]:
     """Each session with its exclusion facts, answers and (if asked) encounter measures.
 
     The facts are kept per session on the context (a few numbers each), so the summary,
-    written after the participants table, does not read every step's time again."""
-    answers = Aligned.rows(reads.survey_responses(ctx.s, ctx.scope))
+    written after the participants table, does not read every step's time again (nor, when
+    the answers are not wanted, every answer)."""
     known = ctx.facts
     fresh = len(known) < len(ctx.version_of)
+    answers = Aligned.rows(reads.survey_responses(ctx.s, ctx.scope) if with_answers or fresh else iter(()))
     times = Aligned(reads.step_times(ctx.s, ctx.scope)) if fresh else None
     quiz = Aligned.rows(reads.quiz_steps(ctx.s, ctx.scope)) if fresh else None
     encs = Aligned.rows(reads.encounter_measures(ctx.s, ctx.scope)) if with_encounters else None
@@ -72,6 +73,17 @@ def per_participant(ctx: Context, with_encounters: bool) -> Iterator[tuple[dict[
             f = known[sid] = facts(ctx, session, mine, times.take(sid) if times else [],
                                    quiz.take(sid) if quiz else [])
         yield session, f, mine, (encs.take(sid) if encs else [])
+
+
+def exclusion_flags(ctx: Context) -> Iterator[tuple[dict[str, Any], dict[str, Any]]]:
+    """Each session with its ``excl_<rule>`` and ``excluded`` flags (for the flow table)."""
+    for session, f, _answers, _ in per_participant(ctx, with_encounters=False, with_answers=False):
+        yield session, _flags(ctx, session, f)
+
+
+def included(session: Mapping[str, Any], flags: Mapping[str, Any]) -> bool:
+    """In the analysis sample: completed and flagged by no exclusion rule."""
+    return session["status"] == "completed" and not flags["excluded"]
 
 
 def participant_rows(ctx: Context) -> Iterator[dict[str, Any]]:
@@ -117,9 +129,11 @@ def summary_rows(ctx: Context) -> Iterator[dict[str, Any]]:
     for session, f, answers, encs in per_participant(ctx, with_encounters=True):
         cfg = ctx.config(session["id"])
         has_practice = bool(cfg and cfg.practice)
+        flags = _flags(ctx, session, f)
         row: dict[str, Any] = {
             "participant_code": session["participant_code"], "condition": session["condition"],
-            **_factors(ctx, session), "status": session["status"], **_flags(ctx, session, f),
+            **_factors(ctx, session), "status": session["status"], **flags,
+            "included": included(session, flags),
         }
         total, by_mission = Tally(), {}
         for e in encs:

@@ -9,7 +9,10 @@ Three lists, each as Prolific's bulk tools take them (no header row):
 - ``approve``: one id per line — completed sessions, and those withdrawn at the debrief
   (the debrief promises they are still paid);
 - ``screen_out``: one id per line — sessions screened out (ineligible or failed checks;
-  Prolific's "screened out" submissions).
+  Prolific's "screened out" submissions);
+- ``return``: one id per line — sessions that declined consent, or were turned away because
+  the study was full: Prolific expects these submissions to be returned, neither paid nor
+  screened out.
 
 Test and simulated sessions are never listed.
 """
@@ -25,7 +28,7 @@ from trustscout.store import export_reads as reads
 from trustscout.store.database import Database
 from trustscout.study.versions import config_for
 
-LISTS = ("bonus", "approve", "screen_out")
+LISTS = ("bonus", "approve", "screen_out", "return")
 
 
 def _cent(x: float) -> Decimal:
@@ -54,8 +57,11 @@ def lists(db: Database, slug: str) -> dict[str, list[tuple[str, ...]]]:
         at_debrief = (p["flags"] or {}).get("withdrawn_at_phase") == "debrief"
         if status == "completed" or (status == "withdrawn" and at_debrief):
             out["approve"].append((pid,))
-        if status == "screened_out" and (p["step"] or {}).get("reason") != "full":
+        full = status == "screened_out" and (p["flags"] or {}).get("reason") == "full"
+        if status == "screened_out" and not full:
             out["screen_out"].append((pid,))
+        if status == "declined" or full:
+            out["return"].append((pid,))
         bonus = configs[p["version_id"]].bonus
         if status == "completed" and bonus is not None:
             sid = p["session_id"]
@@ -79,10 +85,9 @@ def payments_csv(db: Database, slug: str, which: str = "bonus") -> bytes:
 
 
 def write_payments(db: Database, slug: str, out: Path) -> dict[str, Path]:
-    """``out`` gets the bonus lines; ``<stem>.approve.txt`` and ``<stem>.screen_out.txt`` beside it."""
+    """``out`` gets the bonus lines; ``<stem>.<list>.txt`` beside it for each other list."""
     data = lists(db, slug)
-    paths = {"bonus": out, "approve": out.with_name(out.stem + ".approve.txt"),
-             "screen_out": out.with_name(out.stem + ".screen_out.txt")}
+    paths = {"bonus": out, **{name: out.with_name(f"{out.stem}.{name}.txt") for name in LISTS if name != "bonus"}}
     for name, path in paths.items():
         path.write_text("".join(_lines(data[name])), encoding="utf-8")
     return paths

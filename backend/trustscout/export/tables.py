@@ -237,6 +237,8 @@ def summary(d: Dims) -> tuple[Column, ...]:
         *factor_columns(d),
         col("status", "string", "How the session stands or ended.", allowed=STATUSES),
         *exclusion_columns(d),
+        col("included", "boolean", "In the analysis sample: completed and excluded by no rule "
+            "(the flow table's 'included in analysis').", allowed=BOOL),
     ]
     cols += [_measure(n, t, m, "Over all real missions; practice excluded.") for n, t, m in MEASURES]
     for k in range(1, d.real_missions + 1):
@@ -250,6 +252,18 @@ def summary(d: Dims) -> tuple[Column, ...]:
                 "number", f"Score of scale '{scale}' of survey '{survey_id}' at occasion '{occ}' (see the scales table).",
             ))
     return tuple(cols)
+
+
+def flow() -> tuple[Column, ...]:
+    return (
+        col("stage", "string", "A box of the CONSORT participant-flow diagram: a stage of the main line "
+            "(arrived, eligible, consented, assigned, started first mission, completed, included in "
+            "analysis) or a branch leaving it (ineligible, study full, declined consent, failed checks, "
+            "withdrawn, expired (idle timeout), in progress, excluded by rule '<id>')."),
+        col("parent", "string", "The main-line stage this box follows or leaves from (empty for 'arrived')."),
+        col("count", "integer", "Sessions in the box: those that reached a stage, or left the main line "
+            "there by this branch. Withdrawn participants are counted (nothing else of them is exported)."),
+    )
 
 
 def codebook() -> tuple[Column, ...]:

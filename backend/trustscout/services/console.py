@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import datetime, timedelta
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from trustscout.services.errors import NotFound
 from trustscout.store import console_reads as reads
@@ -17,6 +17,9 @@ from trustscout.study.conditions import cells
 from trustscout.study.config.recruitment import PLATFORM_PARAMS
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.versions import config_for
+
+if TYPE_CHECKING:
+    from trustscout.export.flow import FlowRow
 
 COUNT_COLUMNS = ("assigned", "in_progress", "completed", "abandoned", "withdrawn")
 #: Prolific substitutes these placeholders in a study URL.
@@ -91,47 +94,18 @@ def links(base_url: str, slug: str, cfg: StudyConfig | None) -> list[dict[str, s
     return out
 
 
-def flow(db: Database, slug: str) -> list[tuple[str, int]]:
-    """The participant-flow table (real participants): arrived → … → completed, with each
-    exclusion rule's count (rules applied as in the export) and withdrawals."""
-    from trustscout.export import participant_rows
+def flow(db: Database, slug: str) -> list[FlowRow]:
+    """The participant flow of real participants as CONSORT rows ``(stage, parent, count)``
+    (``export.flow``; the archive's flow table is the same rows)."""
     from trustscout.export import rows as export_rows
+    from trustscout.export.flow import flow_table
 
     with db.read() as s:
         study = repo.study_by_slug(s, slug)
         if study is None:
             raise NotFound(f"no study {slug!r}")
-        counts = reads.status_counts(s, study.id)
-        screened = reads.screened_reasons(s, study.id)
-        consent = reads.consent_counts(s, study.id)
-        scope = export_reads.Scope(study.id, include_withdrawn=True)
-        ctx = export_rows.Context(s, study.id, slug, scope)
-        excluded: dict[str, int] = {i: 0 for i, _ in ctx.dims.exclusions}
-        for row in participant_rows.participant_rows(ctx):
-            for ex_id in excluded:
-                excluded[ex_id] += bool(row.get(f"excl_{ex_id}"))
-    real = [r for r in counts if r["kind"] == "real"]
-
-    def n(status: str) -> int:
-        return sum(r["n"] for r in real if r["status"] == status)
-
-    arrived = sum(r["n"] for r in real)
-    table = [
-        ("arrived", arrived),
-        ("screened out: ineligible", screened.get("ineligible", 0)),
-        ("eligible", arrived - screened.get("ineligible", 0)),
-        ("declined consent", consent.get(False, 0)),
-        ("consented", consent.get(True, 0)),
-        ("assigned a condition", sum(r["n"] for r in real if r["cell"] is not None)),
-        ("screened out: failed checks", screened.get("failed_checks", 0)),
-        ("turned away: study full", screened.get("full", 0)),
-        ("in progress", n("in_progress")),
-        ("abandoned (idle timeout)", n("expired")),
-        ("withdrawn", n("withdrawn")),
-        ("completed", n("completed")),
-    ]
-    table += [(f"excluded by rule '{ex_id}'", k) for ex_id, k in excluded.items()]
-    return table
+        ctx = export_rows.Context(s, study.id, slug, export_reads.Scope(study.id))
+        return flow_table(ctx)
 
 
 def monitor(db: Database, slug: str, now: datetime | None = None) -> dict[str, Any]:

@@ -52,16 +52,19 @@ FREE_COLUMNS = ((SurveyResponse, ("value",)), (Step, ("payload",)), (Event, ("da
 
 
 def decline_record(db: Db, ident: Identity) -> None:
-    """What a declined consent keeps of the identity: the keyed hashes only.
+    """What a declined consent keeps of the identity: the platform id and the keyed hashes.
 
-    The plain ids go; the keyed hash of the id stays, so the same person arriving again is
-    recognised (resumed on the same attempt, refused on another) instead of being assigned
-    afresh.  Labels (tags) and rows from before keyed hashes are removed whole.
+    The other link parameters go.  The keyed hash of the id stays, so the same person
+    arriving again is recognised (resumed on the same attempt, refused on another) instead
+    of being assigned afresh; the Prolific/MTurk id itself stays in this table alone, for
+    the payments' ``return`` list (Prolific expects a decliner to return the submission, and
+    the researcher must be able to ask), never in the research data.  Deleting or
+    anonymising on request removes it like any other.  Labels (tags) and rows from before
+    keyed hashes are removed whole.
     """
     if ident.platform == "label" or ident.id_key is None:
         db.delete(ident)
         return
-    ident.external_id = None
     ident.params = {}
 
 

@@ -9,7 +9,6 @@ from sqlalchemy.orm import Session as Db
 
 from trustscout.store.models import (
     Condition,
-    Consent,
     Encounter,
     Event,
     Identity,
@@ -49,29 +48,6 @@ def status_counts(db: Db, study_id: int) -> list[dict[str, Any]]:
     )
     return [{"cell": c, "kind": "test" if t else "simulated" if sim else "real", "status": st, "n": int(n)}
             for c, t, sim, st, n in db.execute(q)]
-
-
-def screened_reasons(db: Db, study_id: int) -> dict[str, int]:
-    rows = db.execute(
-        select(Session.current_step).where(
-            Session.study_id == study_id, Session.status == "screened_out",
-            Session.test.is_(False), Session.simulated.is_(False))
-    ).scalars()
-    out: dict[str, int] = {}
-    for step in rows:
-        reason = str((step or {}).get("reason") or "unknown")
-        out[reason] = out.get(reason, 0) + 1
-    return out
-
-
-def consent_counts(db: Db, study_id: int) -> dict[bool, int]:
-    q = (
-        select(Consent.accepted, func.count(func.distinct(Consent.session_id)))
-        .join(Session, Session.id == Consent.session_id)
-        .where(Session.study_id == study_id, Session.test.is_(False), Session.simulated.is_(False))
-        .group_by(Consent.accepted)
-    )
-    return {bool(a): int(n) for a, n in db.execute(q)}
 
 
 def live_sessions(db: Db, study_id: int, limit: int = 500) -> list[dict[str, Any]]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import JSON, DateTime, Select, Text, and_, cast, select
+from sqlalchemy import JSON, DateTime, Select, Text, and_, cast, exists, select
 from sqlalchemy.orm import Session as DbSession
 from sqlalchemy.sql.elements import Label
 
@@ -28,6 +28,7 @@ from trustscout.store.models import (
     Event,
     Identity,
     LearningUpdate,
+    MissionRun,
     Participant,
     Question,
     Session,
@@ -233,6 +234,24 @@ def identifiers(s: DbSession, scope: Scope) -> dict[int, set[str]]:
             found.add(str(ext))
         found.update(str(v) for v in (params or {}).values() if v not in (None, ""))
     return out
+
+
+def flow_facts(s: DbSession, scope: Scope) -> Iterator[dict[str, Any]]:
+    """What the participant flow needs of each session: how it stands or ended, where, and
+    which milestones it passed (consent given or refused, a condition, a mission started)."""
+    def has(table: Any, *where: Any) -> Any:
+        return exists().where(table.session_id == Session.id, *where)
+
+    stmt = (
+        select(Session.id, Session.status, Session.position, Session.flags,
+               Session.condition_id.is_not(None).label("assigned"),
+               has(Consent, Consent.accepted.is_(True)).label("consented"),
+               has(Consent, Consent.accepted.is_(False)).label("declined"),
+               has(MissionRun).label("started"))
+        .where(scope.where())
+        .order_by(Session.id)
+    )
+    return _stream(s, stmt)
 
 
 def consents(s: DbSession, scope: Scope) -> dict[int, dict[str, Any]]:

@@ -32,7 +32,8 @@ def terminal_step(cfg: StudyConfig, kind: str, reason: str | None = None) -> Jso
         outcome = "failed_checks" if reason == "failed_checks" else "screened_out"
         text = {"failed_checks": texts.failed_checks, "full": texts.full}.get(reason or "", texts.screened_out)
         return {"kind": kind, "reason": reason or "ineligible", "text": text, **outcome_codes(cfg, outcome)}
-    text = {"declined": texts.declined, "withdrawn": texts.withdrawn, "expired": texts.expired}[kind]
+    text = {"declined": cfg.recruitment.declined_message(texts.declined), "withdrawn": texts.withdrawn,
+            "expired": texts.expired}[kind]
     return {"kind": kind, "text": text, **outcome_codes(cfg, kind)}
 
 

@@ -46,7 +46,7 @@ async def export_zip(request: Request, slug: str, user: Analyst,
 
 @router.get("/studies/{slug}/payments.csv")
 async def payments_csv(request: Request, slug: str, user: Owner, list: str = "bonus") -> Response:
-    """``list`` = bonus (``PID,amount`` lines), approve or screen_out (one id per line)."""
+    """``list`` = bonus (``PID,amount`` lines), approve, screen_out or return (one id per line)."""
     db = request.app.state.db
     body = await run_in_threadpool(payments.payments_csv, db, slug, list)
     await run_in_threadpool(_note, request, user.email, "payments.download", slug, {"list": list})

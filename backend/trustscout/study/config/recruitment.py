@@ -1,8 +1,12 @@
 """Recruitment, assignment, bonus and exclusion rules.
 
 Outcome codes: each way a session can end has its own completion code and redirect URL
-(a Prolific "screened out" code differs from the "completed" one).  Exclusion rules are
-applied at export and reported; they never delete data.
+(a Prolific "screened out" code differs from the "completed" one).  Declining consent is
+an ending of its own: Prolific expects such a participant to *return* the study (neither
+paid nor screened out), so ``declined`` has its own code — on Prolific, a completion code
+whose action is "Request return" — and a message asking for the return; the payments list
+them under ``return``.  Exclusion rules are applied at export and reported; they never
+delete data.
 """
 
 from __future__ import annotations
@@ -29,14 +33,38 @@ class OutcomeCfg(Frozen):
     redirect_url: str | None = Field(default=None, pattern=r"^https?://")
 
 
+#: What a participant who declined reads on a Prolific study without its own ``message``.
+PROLIFIC_RETURN = (
+    "You chose not to take part, so nothing you entered will be used. Please return your "
+    "submission on Prolific so that your place goes to someone else. Thank you for your time."
+)
+
+
+class DeclinedCfg(OutcomeCfg):
+    """The declined-consent ending: its code and link, and what the participant reads."""
+
+    message: str | None = Field(
+        default=None, max_length=2000,
+        description="Shown after declining. Default: a request to return the study on Prolific "
+                    "(platform prolific), else texts.declined.")
+
+
 class RecruitmentCfg(Frozen):
     platform: Platform = "any"
     completed: OutcomeCfg = Field(default_factory=OutcomeCfg)
-    declined: OutcomeCfg | None = Field(default=None, description="Default: as screened_out.")
+    declined: DeclinedCfg = Field(
+        default_factory=DeclinedCfg,
+        description="Declining consent: its own code (not the screen-out one) and message.")
     screened_out: OutcomeCfg = Field(default_factory=OutcomeCfg)
     failed_checks: OutcomeCfg | None = Field(default=None, description="Default: as screened_out.")
     expired: OutcomeCfg = Field(default_factory=OutcomeCfg)
     withdrawn: OutcomeCfg = Field(default_factory=OutcomeCfg)
+
+    def declined_message(self, default: str) -> str:
+        """What a participant who declined reads (``default``: the study's ``texts.declined``)."""
+        if self.declined.message is not None:
+            return self.declined.message
+        return PROLIFIC_RETURN if self.platform == "prolific" else default
 
     def outcome(self, name: str) -> OutcomeCfg:
         value = getattr(self, name)
@@ -46,7 +74,8 @@ class RecruitmentCfg(Frozen):
 
 
 class AssignmentCfg(Frozen):
-    """Balanced: least-filled cell over completed + in-progress sessions (not abandoned)."""
+    """Assigned at consent.  Balanced: least-filled cell over completed + in-progress sessions
+    (not abandoned); ``target_n`` counts the same sessions."""
 
     strategy: Literal["balanced", "random", "fixed"] = "balanced"
     condition: str | None = Field(default=None, description="The cell for strategy 'fixed'.")
