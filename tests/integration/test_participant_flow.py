@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import timedelta
 from html import unescape
+from pathlib import Path
 from typing import Any
 
 import httpx
@@ -27,6 +28,7 @@ from sqlalchemy import select, update
 
 from tests.support.databases import DEMO, load_config
 from tests.support.driver import Player, follow
+from trustscout.cli import main as cli_main
 from trustscout.services import researchers
 from trustscout.store.base import utcnow
 from trustscout.store.database import Database
@@ -35,6 +37,7 @@ from trustscout.store.models import Assignment, Identity, Session
 QUIZ = {"gear_cost": "Three minutes", "who_decides": "You"}
 WRONG = {"gear_cost": "Nothing", "who_decides": "The robot"}
 EMAIL, PASSWORD = "flow-researcher@example.org", "a long enough password"
+ROOT = Path(__file__).resolve().parents[2]
 
 #: (stage, parent, count): arrived 9 = 1 ineligible + 1 at eligibility + 7 eligible; 7 = 1
 #: declined + 6 consented, all assigned; 6 = 1 failed quiz + 1 idle at the first survey + 4
@@ -236,3 +239,39 @@ def test_payments_list_the_decliner_to_return(population: dict[str, str], server
     assert lists["return"] == ["decliner"]
     assert sorted(lists["approve"]) == ["done-1", "done-2"]
     assert sorted(lists["screen_out"]) == ["failer", "young"]
+
+
+def _readme_block(after: str, lang: str) -> str:
+    text = (ROOT / "README.md").read_text("utf-8")
+    rest = text.split(after, 1)[1]
+    return rest.split(f"```{lang}\n", 1)[1].split("```", 1)[0]
+
+
+def test_the_readme_pandas_snippet_selects_the_analysis_sample(
+        server: Any, db_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    with httpx.Client(base_url=server.url, timeout=60) as c:
+        for pid, attention in (("readme-1", 5), ("readme-2", 1)):
+            p = Player(c, "demo", {"PROLIFIC_PID": pid}, quiz_answers=QUIZ, attention={"attention_1": attention})
+            p.arrive()
+            assert p.play(follow)["kind"] == "completion"
+        p = Player(c, "demo", {"PROLIFIC_PID": "readme-3"})
+        p.arrive()
+        p.advance(follow)
+        assert p.submit({"accept": False}).json()["step"]["kind"] == "declined"
+    monkeypatch.chdir(tmp_path)
+    assert cli_main(["export", "demo", "--out", "demo.zip", "--url", db_url]) == 0
+    capsys.readouterr()
+    names: dict[str, Any] = {}
+    exec(compile(_readme_block("In Python (pandas):", "python"), "README.md", "exec"), names)  # noqa: S102
+    printed = capsys.readouterr().out
+    summ, kept, flow = names["summ"], names["kept"], names["flow"]
+    # Every session has a summary row (the decliner too); the inattentive one is excluded.
+    assert len(summ) == 3 and len(kept) == 1 and summ.included.dtype == bool
+    with zipfile.ZipFile(tmp_path / "demo.zip") as z:
+        rows = list(csv.DictReader(io.StringIO(z.read("data/study-demo_table-summary_data.csv").decode())))
+    attentive = next(r for r in rows if r["excl_attention"] == "false")
+    assert list(kept.participant_code) == [attentive["participant_code"]]
+    assert attentive["condition"] in printed and "compliance_gear" in printed
+    arrived = flow[flow.stage == "arrived"]["count"].item()
+    assert arrived == 3 and "declined consent" in printed

@@ -59,11 +59,12 @@ def test_declining_consent_stores_the_refusal_without_identifiers(client: httpx.
     r = p.submit({"accept": False})
     assert r.status_code == 200
     assert r.json()["step"]["kind"] == "declined"
-    assert r.json()["step"]["completion_code"] == "DEMO-SCREEN"  # declined defaults to screened-out
+    assert r.json()["step"]["completion_code"] == "DEMO-DECLINED"  # its own ending, not the screen-out
     db = Database(db_url)
     try:
-        assert _everywhere(db, "decliner-77") == []
-        assert _everywhere(db, "sess-y") == []
+        # The platform id stays for the payments' return list only; the other link parameters go.
+        assert _everywhere(db, "decliner-77") == ["identity.external_id"]
+        assert _everywhere(db, "sess-y") == [] and _everywhere(db, "study-x") == []
         with db.read() as s:
             refusals = list(s.scalars(select(Consent).where(Consent.accepted.is_(False))))
     finally:
@@ -302,14 +303,14 @@ def test_a_declined_id_comes_back_to_its_refusal_not_as_a_new_participant(client
     assert _arrive(client, {"PROLIFIC_PID": "decliner-back-1"}).status_code == 403
     db = Database(db_url)
     try:
-        assert _everywhere(db, "decliner-back-1") == [] and _everywhere(db, "sess-d1") == []
+        assert _everywhere(db, "decliner-back-1") == ["identity.external_id"] and _everywhere(db, "sess-d1") == []
         with db.read() as s:
-            sessions = s.scalar(select(func.count()).select_from(Session).join(
-                Identity, Identity.participant_id == Session.participant_id).where(Identity.platform == "prolific",
-                                                                                  Identity.external_id.is_(None)))
+            kept = list(s.scalars(select(Identity).where(Identity.external_id == "decliner-back-1")))
+            sessions = s.scalar(select(func.count()).select_from(Session).where(
+                Session.participant_id.in_([i.participant_id for i in kept])))
     finally:
         db.dispose()
-    assert sessions >= 1
+    assert len(kept) == 1 and kept[0].params == {} and kept[0].id_key and sessions == 1
 
 
 def test_people_sharing_a_label_are_erased_one_by_one_by_their_code(client: httpx.Client, db_url: str) -> None:

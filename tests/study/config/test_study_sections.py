@@ -66,6 +66,27 @@ def test_a_quiz_answer_that_is_not_an_option_is_an_error() -> None:
 
 def test_outcome_codes_default_sensibly() -> None:
     cfg = load_file(CONFIGS / "demo.yaml")
-    assert cfg.recruitment.outcome("declined").code == "DEMO-SCREEN"
+    assert cfg.recruitment.outcome("declined").code == "DEMO-DECLINED"  # its own ending
     assert cfg.recruitment.outcome("failed_checks").code == "DEMO-FAIL"
     assert cfg.recruitment.outcome("expired").code == "DEMO-EXPIRED"
+
+
+def test_a_consent_text_per_condition_is_an_error_since_consent_comes_before_the_condition() -> None:
+    text = DEMO_TEXT.replace("    - when: {explanation: transparent}\n",
+                             "    - when: {explanation: transparent}\n      consent: Only for the transparent robot.\n", 1)
+    issues = _issues(text)
+    assert len(issues) == 1 and "texts.variants.0.consent" in issues[0]
+    assert "assigned when the participant consents" in issues[0]
+
+
+def test_declining_has_its_own_ending_with_a_return_request_by_default() -> None:
+    demo = load_file(CONFIGS / "demo.yaml")
+    assert demo.recruitment.declined.code != demo.recruitment.screened_out.code
+    assert "return your submission on Prolific" in demo.recruitment.declined_message(demo.texts.declined)
+    # An old Prolific config without `declined:` still loads and asks for the return, with no code.
+    old = parse_text(DEMO_TEXT.replace("platform: any", "platform: prolific").split("  # Declining consent")[0]
+                     + "  screened_out: {code: DEMO-SCREEN}\n", "old.yaml")
+    assert old.recruitment.outcome("declined").code is None
+    assert "return your submission on Prolific" in old.recruitment.declined_message(old.texts.declined)
+    anyone = parse_text(DEMO_TEXT.split("  # Declining consent")[0] + "  screened_out: {code: X}\n", "any.yaml")
+    assert anyone.recruitment.declined_message(anyone.texts.declined) == anyone.texts.declined
