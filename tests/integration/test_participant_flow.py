@@ -275,3 +275,28 @@ def test_the_readme_pandas_snippet_selects_the_analysis_sample(
     assert attentive["condition"] in printed and "compliance_gear" in printed
     arrived = flow[flow.stage == "arrived"]["count"].item()
     assert arrived == 3 and "declined consent" in printed
+
+
+def test_a_test_link_for_one_condition_gets_it_at_consent_and_never_shows_it(client: httpx.Client, db_url: str) -> None:
+    from tests.conftest import TEST_SECRET
+    from trustscout.signing import mint_preview
+
+    for cell in ("transparent", "decision_only", "transparent"):
+        token = mint_preview(TEST_SECRET.encode(), "demo", "test", condition=cell)
+        r = client.post("/api/v1/sessions", json={"study": "demo", "params": {}, "test": True, "preview": token})
+        assert r.status_code == 200
+        p = Player(client, "demo", test=True, token=r.json()["token"], step=r.json()["step"])
+        seen = [r.text]
+        p.play(follow, until=lambda s: s["kind"] == "consent")
+        seen.append(p.submit({"accept": True}).text)
+        assert all(cell not in body and "condition" not in body for body in seen)
+        db = Database(db_url)
+        try:
+            with db.read() as s:
+                from trustscout.services.context import token_hash
+                from trustscout.store import repo
+                sess = repo.session_by_token(s, token_hash(p.token))
+                assert sess is not None and sess.condition_id is not None
+                assert repo.condition_cell(s, sess.condition_id) == cell and "preview_condition" not in sess.flags
+        finally:
+            db.dispose()
