@@ -300,3 +300,41 @@ def test_a_test_link_for_one_condition_gets_it_at_consent_and_never_shows_it(cli
                 assert repo.condition_cell(s, sess.condition_id) == cell and "preview_condition" not in sess.flags
         finally:
             db.dispose()
+
+
+def test_balance_ignores_decliners_and_frees_the_place_of_an_idle_session(server: Any, db_url: str) -> None:
+    cfg = yaml.safe_load(DEMO.read_text("utf-8"))
+    cfg.update(slug="pair", assignment={"strategy": "balanced"})
+    load_config(db_url, yaml.safe_dump(cfg, sort_keys=False))
+
+    def at_consent(c: httpx.Client, pid: str) -> Player:
+        p = Player(c, "pair", {"PROLIFIC_PID": pid, "SESSION_ID": f"s-{pid}"})
+        p.arrive()
+        p.play(follow, until=lambda s: s["kind"] == "consent")
+        return p
+
+    def seen(pid: str) -> tuple[str, dict[str, int]]:
+        db = Database(db_url)
+        try:
+            with db.read() as s:
+                a = s.scalar(select(Assignment).join(Session, Session.id == Assignment.session_id).join(
+                    Identity, Identity.participant_id == Session.participant_id).where(Identity.external_id == pid))
+                return (a.cell_id, dict(a.inputs["counts"])) if a else ("", {})
+        finally:
+            db.dispose()
+
+    with httpx.Client(base_url=server.url, timeout=60) as c:
+        first = at_consent(c, "pair-a")
+        first.submit({"accept": True}).raise_for_status()
+        a_cell, counts = seen("pair-a")
+        other = ({"decision_only", "transparent"} - {a_cell}).pop()
+        assert counts == {"decision_only": 0, "transparent": 0}
+        for i in range(3):
+            assert at_consent(c, f"pair-no-{i}").submit({"accept": False}).json()["step"]["kind"] == "declined"
+            assert seen(f"pair-no-{i}") == ("", {})
+        at_consent(c, "pair-b").submit({"accept": True}).raise_for_status()
+        assert seen("pair-b") == (other, {a_cell: 1, other: 0})  # the decliners took no place
+        third = at_consent(c, "pair-c")
+        _idle(db_url, "pair-a")  # idle past the timeout, not yet swept by any arrival
+        third.submit({"accept": True}).raise_for_status()
+        assert seen("pair-c") == (a_cell, {a_cell: 0, other: 1})  # the idle session's place is free
