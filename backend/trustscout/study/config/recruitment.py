@@ -1,8 +1,12 @@
 """Recruitment, assignment, bonus and exclusion rules.
 
 Outcome codes: each way a session can end has its own completion code and redirect URL
-(a Prolific "screened out" code differs from the "completed" one).  Exclusion rules are
-applied at export and reported; they never delete data.
+(a Prolific "screened out" code differs from the "completed" one).  Declining consent is
+an ending of its own: Prolific expects such a participant to *return* the study (neither
+paid nor screened out), so ``declined`` has its own code — on Prolific, a completion code
+whose action is "Request return" — and a message asking for the return; the payments list
+them under ``return``.  Exclusion rules are applied at export and reported; they never
+delete data.
 """
 
 from __future__ import annotations
@@ -43,6 +47,22 @@ class OutcomeCfg(Frozen):
     )
 
 
+#: What a participant who declined reads on a Prolific study without its own ``message``.
+PROLIFIC_RETURN = (
+    "You chose not to take part, so nothing you entered will be used. Please return your "
+    "submission on Prolific so that your place goes to someone else. Thank you for your time."
+)
+
+
+class DeclinedCfg(OutcomeCfg):
+    """The declined-consent ending: its code and link, and what the participant reads."""
+
+    message: str | None = Field(
+        default=None, max_length=2000,
+        description="Shown after declining. Default: a request to return the study on Prolific "
+                    "(platform prolific), else texts.declined.")
+
+
 class RecruitmentCfg(Frozen):
     platform: Platform = Field(
         default="any",
@@ -56,10 +76,10 @@ class RecruitmentCfg(Frozen):
         default_factory=OutcomeCfg,
         description="Code and link for participants who complete the study.",
     )
-    declined: OutcomeCfg | None = Field(
-        default=None,
-        description="Code and link for participants who do not agree to take part. Omitted: those "
-        "of `screened_out`.",
+    declined: DeclinedCfg = Field(
+        default_factory=DeclinedCfg,
+        description="Code, link and message for participants who do not agree to take part: its "
+        "own ending, not the screen-out one. Payments list these participants under `return`.",
     )
     screened_out: OutcomeCfg = Field(
         default_factory=OutcomeCfg,
@@ -81,6 +101,12 @@ class RecruitmentCfg(Frozen):
         description="Code and link for participants who withdraw from the study.",
     )
 
+    def declined_message(self, default: str) -> str:
+        """What a participant who declined reads (``default``: the study's ``texts.declined``)."""
+        if self.declined.message is not None:
+            return self.declined.message
+        return PROLIFIC_RETURN if self.platform == "prolific" else default
+
     def outcome(self, name: str) -> OutcomeCfg:
         value = getattr(self, name)
         if value is None:
@@ -89,7 +115,8 @@ class RecruitmentCfg(Frozen):
 
 
 class AssignmentCfg(Frozen):
-    """Balanced: least-filled cell over completed + in-progress sessions (not abandoned)."""
+    """Assigned at consent.  Balanced: least-filled cell over completed + in-progress sessions
+    (not abandoned); ``target_n`` counts the same sessions."""
 
     strategy: Literal["balanced", "random", "fixed"] = Field(
         default="balanced",
