@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: install run test test-fast bench bench-load lint clean
+.PHONY: install run test test-fast bench bench-load bench-versus lint clean
 
 install: $(VENV)/.installed
 
@@ -36,6 +36,10 @@ bench: install
 
 bench-load: install
 	$(BIN)/python -m bench.load
+
+# TrustScout beside oTree 6.0.15 (installed once into var/otree-venv); ARGS=--quick for a smoke run.
+bench-versus: install
+	$(BIN)/python -m bench.versus_otree $(ARGS)
 
 # Layer contracts (.importlinter) and module size run before mypy: they are the fast checks.
 lint: install
