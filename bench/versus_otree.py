@@ -61,6 +61,8 @@ SLUG = "versus"
 #: A first guess of oTree's participants per second, for the size of each run's oTree session
 #: (a session holds a fixed number); later runs size it from the rate they measured.
 OTREE_GUESS_PER_S = 4.0
+#: The longest warm-up, as a multiple of ``--warmup``, waiting for every bot's first choice.
+WARMUP_CAP = 3.0
 
 
 class Player(Protocol):
@@ -116,10 +118,17 @@ def _decisions_ms(records: list[SessionRecord], choice: str, t0: float = 0.0, t1
 
 
 async def _saturate(side: Side, bots: int, warmup: float, seconds: float, tag: str) -> dict[str, Any]:
-    """``bots`` bots with no think time, each replaying participants back to back; one window."""
+    """``bots`` bots with no think time, each replaying participants back to back; one window.
+
+    The window opens once every bot has submitted its first choice (so it does not catch
+    them all still at the start of a session), no sooner than ``warmup`` seconds and no later
+    than ``WARMUP_CAP`` times that.
+    """
     loop = asyncio.get_running_loop()
     records: list[SessionRecord] = []
-    stop_at = loop.time() + warmup + seconds + 60.0
+    firsts: list[SessionRecord | None] = [None] * bots
+    began = loop.time()
+    stop_at = began + warmup * WARMUP_CAP + seconds + 60.0
 
     async def worker(w: int) -> None:
         await asyncio.sleep(warmup * 0.8 * w / bots)  # staggered, so the window sees every screen
@@ -127,13 +136,20 @@ async def _saturate(side: Side, bots: int, warmup: float, seconds: float, tag: s
         while loop.time() < stop_at:
             player = side.make(f"{tag}-{w:03d}-{i:04d}", None)
             records.append(player.record)
+            firsts[w] = firsts[w] or player.record
             await player.run()
             if player.record.error:
                 await asyncio.sleep(0.5)  # do not spin on a failing server
             i += 1
 
+    def all_chose() -> bool:
+        return all(r is not None and any(q.endpoint == side.choice for q in r.requests) for r in firsts)
+
     tasks = [asyncio.create_task(worker(w)) for w in range(bots)]
     await asyncio.sleep(warmup)
+    while not all_chose() and loop.time() - began < warmup * WARMUP_CAP:
+        await asyncio.sleep(0.25)
+    warmed, ready = loop.time() - began, all_chose()
     before, t0 = side.meter.read(), time.time()
     await asyncio.sleep(seconds)
     after, t1 = side.meter.read(), time.time()
@@ -146,7 +162,8 @@ async def _saturate(side: Side, bots: int, warmup: float, seconds: float, tag: s
     choices = _choices(records, side.choice, t0, t1)
     failed = [r.error for r in records if r.error]
     return {
-        "bots": bots, "seconds": wall, "requests": len(inside), "rps": len(inside) / wall,
+        "bots": bots, "warmup": warmed, "all_chose_first": ready, "elapsed": loop.time() - began,
+        "seconds": wall, "requests": len(inside), "rps": len(inside) / wall,
         "choices": choices, "choices_per_s": choices / wall,
         "p50": pct(ms, 50) if ms else None, "p99": pct(ms, 99) if ms else None,
         "decision_p99": _p(_decisions_ms(records, side.choice, t0, t1), 99),
@@ -274,10 +291,10 @@ def _levels(sides: dict[str, Side], args: argparse.Namespace) -> list[dict[str, 
     for rnd in range(args.rounds):
         for bots in args.levels:
             for name, side in sides.items():
-                side.before_run(bots, args.warmup + args.seconds)
+                side.before_run(bots, args.warmup * WARMUP_CAP + args.seconds)
                 res = asyncio.run(_saturate(side, bots, args.warmup, args.seconds, f"r{rnd}b{bots}"))
                 if res["sessions_completed"]:
-                    side.per_s = res["sessions_completed"] / (args.warmup + args.seconds)
+                    side.per_s = res["sessions_completed"] / res["elapsed"]
                 runs.setdefault((name, bots), []).append(res)
                 c = res["cpu"]
                 print(f"round {rnd + 1} · {bots:>3} bots · {side.name:<10}: {res['rps']:6.1f} req/s, "

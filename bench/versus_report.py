@@ -17,6 +17,12 @@ def _x(ratio: float | None) -> str:
     return "—" if ratio is None else f"{ratio:.2f}×"
 
 
+def _warm(res: dict[str, Any]) -> str:
+    runs = [r for lv in res["levels"] for side in ("trustscout", "otree") for r in lv[side].get("runs", [])]
+    late = sum(1 for r in runs if not r.get("all_chose_first", True))
+    return f"{late} of {len(runs)} runs opened at the cap, before every bot had chosen" if late else "every run did"
+
+
 def markdown(res: dict[str, Any]) -> str:
     s = res["settings"]
     lb, la = res["loadavg_before"], res["loadavg_after"]
@@ -31,7 +37,8 @@ def markdown(res: dict[str, Any]) -> str:
         f"machine: {res['machine']}; load average {lb[0]:.1f} / {lb[1]:.1f} / {lb[2]:.1f} before, "
         f"{la[0]:.1f} / {la[1]:.1f} / {la[2]:.1f} after (the machine is shared: figures are noisy); "
         f"{s['rounds']} interleaved round(s) per level (TrustScout, then oTree), each a {s['seconds']:g} s window "
-        f"after {s['warmup']:g} s of warm-up; medians over rounds.",
+        f"opened once every bot had made its first choice (at least {s['warmup']:g} s, at most "
+        f"{s['warmup'] * 3:g} s after the bots' staggered start; {_warm(res)}); medians over rounds.",
         "",
         "A *request* is every HTTP request a bot sends (oTree's redirects included); a *choice* is a "
         "decision submitted (TrustScout `POST /steps` encounter, oTree the choice page's POST). The decision "
