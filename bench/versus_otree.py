@@ -45,7 +45,7 @@ from urllib.parse import urlsplit
 
 from bench.load import DECISION, ROOT, CpuMeter, _cli, latency_table, load_config, pct
 from bench.load import wave as trustscout_wave
-from bench.otree_app import OTREE_VERSION, OTreeServer, ensure_otree, write_project
+from bench.otree_app import OTREE_VERSION, ROUNDS, OTreeServer, ensure_otree, write_project
 from bench.otree_driver import CHOICE_LABEL, OTreeBot
 from bench.timing import machine
 from bench.versus_report import markdown, write_section
@@ -94,7 +94,8 @@ class Side:
     def __init__(self, name: str, pgid: int, make: Callable[[str, Any], Player], choice: str) -> None:
         self.name, self.meter, self.make, self.choice = name, CpuMeter(pgid, postgres=False), make, choice
         self.before_run: Callable[[int, float], None] = lambda bots, seconds: None
-        self.per_s = 0.0  # participants completed per second in the last run
+        self.per_s = 0.0  # participants started per second in the last run
+        self.requests_per_participant = 1.0
 
 
 def _choices(records: list[SessionRecord], choice: str, t0: float, t1: float) -> int:
@@ -275,6 +276,7 @@ def _sides(ts: LocalServer, ot: OTreeServer, key: AnswerKey) -> dict[str, Side]:
 
     ots = Side("oTree", os.getpgid(ot.proc.pid), make_ot, CHOICE_LABEL)
     ots.per_s = OTREE_GUESS_PER_S
+    ots.requests_per_participant = 3 + 4 * ROUNDS  # join, its 2 redirects; 2 pages a round, each a GET and a POST
 
     def fresh_session(bots: int, seconds: float) -> None:
         need = bots + int(max(20.0, 2 * ots.per_s * seconds))
@@ -293,8 +295,8 @@ def _levels(sides: dict[str, Side], args: argparse.Namespace) -> list[dict[str, 
             for name, side in sides.items():
                 side.before_run(bots, args.warmup * WARMUP_CAP + args.seconds)
                 res = asyncio.run(_saturate(side, bots, args.warmup, args.seconds, f"r{rnd}b{bots}"))
-                if res["sessions_completed"]:
-                    side.per_s = res["sessions_completed"] / res["elapsed"]
+                if res["rps"]:  # participants started per second, from the requests one takes
+                    side.per_s = res["rps"] / side.requests_per_participant
                 runs.setdefault((name, bots), []).append(res)
                 c = res["cpu"]
                 print(f"round {rnd + 1} · {bots:>3} bots · {side.name:<10}: {res['rps']:6.1f} req/s, "
