@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import json
 import secrets
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from typing import Any
 
 from trustscout.domain.canonical import canonical_json, digest
@@ -20,7 +22,7 @@ from trustscout.services.handlers import HANDLERS
 from trustscout.services.stepper import enter, render
 from trustscout.signing import BadToken, verify_preview
 from trustscout.store import repo
-from trustscout.store.database import Database
+from trustscout.store.database import Database, RowMoved
 from trustscout.store.models import Event, Question, SessionToken
 from trustscout.study.answers import PayloadError
 from trustscout.study.flow import TERMINAL, IllegalStep, Phase, Position, fire, start
@@ -121,9 +123,21 @@ def submit(db: Database, token: str, seq: int, kind: str, payload: dict[str, Any
         check_payload(kind, payload)  # before the lock: junk costs no database work
     except PayloadError as exc:
         raise Invalid(exc.problems) from None
-    with db.write() as s:
+    # SQLite: read, run the robot and render without the write lock, which is taken at the
+    # first write (the session row re-checked under it); when another request moved the
+    # session in between, nothing was written and the step runs again under the lock.
+    try:
+        return _submit_in(db, db.optimistic, token, seq, kind, payload)
+    except RowMoved:
+        return _submit_in(db, db.write, token, seq, kind, payload)
+
+
+def _submit_in(db: Database, transaction: Callable[[], AbstractContextManager[Any]], token: str, seq: int,
+               kind: str, payload: dict[str, Any]) -> dict[str, Any]:
+    with transaction() as s:
         ctx = by_token(s, token, for_update=True)
         sess = ctx.sess
+        repo.guard_session(db, s, sess.id)
         # Stored and hashed without the participant's recruitment ids (an unkeyed hash of a
         # payload holding an id would let anyone holding a guess test it).
         stored = ctx.scrub(_stored_payload(payload))

@@ -9,7 +9,7 @@ pre-ping, so a dropped connection is replaced instead of failing the next reques
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import AbstractContextManager, ExitStack, contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +21,11 @@ from trustscout import json_codec
 from trustscout.store.write_lock import WriteLock
 
 BUSY_TIMEOUT_S = 30.0
+_UPGRADE = "trustscout_upgrade"  # Connection.info key: how a read transaction becomes a write
+
+
+class RowMoved(Exception):
+    """Under the write lock, a guarded row no longer held what the optimistic read saw."""
 
 
 def normalise_url(url: str) -> str:
@@ -67,6 +72,42 @@ def _sqlite_events(engine: Engine) -> None:
         deferred = conn.get_execution_options().get("sqlite_deferred", False)
         conn.exec_driver_sql("BEGIN" if deferred else "BEGIN IMMEDIATE")
 
+    @event.listens_for(engine, "before_cursor_execute")
+    def _first_write(conn: Any, cursor: Any, statement: str, *_: Any) -> None:
+        # An optimistic transaction (``Database.optimistic``) becomes a write one on its
+        # first statement that is not a read: see ``_Upgrade``.
+        upgrade = conn.info.get(_UPGRADE)
+        if upgrade is not None and not statement.startswith("SELECT"):
+            del conn.info[_UPGRADE]
+            upgrade(cursor.connection)
+
+
+class _Upgrade:
+    """Turns an SQLite read transaction into a write transaction at its first write.
+
+    The read transaction ends (it has written nothing), the write lock is taken, ``BEGIN
+    IMMEDIATE`` opens the write transaction, and the guarded rows are read again: if any
+    differs from what the read transaction saw, another request changed them in between and
+    ``RowMoved`` aborts this one (the caller runs it again, under the lock from the start).
+    So the work before the first write (reads, the robot, rendering) runs without the lock,
+    and a second worker process uses the second core meanwhile.
+    """
+
+    def __init__(self, lock: Callable[[], AbstractContextManager[object]], stack: ExitStack) -> None:
+        self.lock, self.stack = lock, stack
+        self.guards: list[tuple[str, tuple[Any, ...], list[Any]]] = []
+
+    def guard(self, dbapi_conn: Any, sql: str, params: tuple[Any, ...]) -> None:
+        self.guards.append((sql, params, dbapi_conn.execute(sql, params).fetchall()))
+
+    def __call__(self, dbapi_conn: Any) -> None:
+        dbapi_conn.execute("COMMIT")
+        self.stack.enter_context(self.lock())
+        dbapi_conn.execute("BEGIN IMMEDIATE")
+        for sql, params, seen in self.guards:
+            if dbapi_conn.execute(sql, params).fetchall() != seen:
+                raise RowMoved(sql)
+
 
 class Database:
     """``write()`` and ``read()`` give a session inside one transaction."""
@@ -102,6 +143,36 @@ class Database:
         # worker processes alike) rather than in SQLite's sleeping busy handler.
         with self._write_lock(), self._writer() as s, s.begin():
             yield s
+
+    @contextmanager
+    def optimistic(self) -> Iterator[Session]:
+        """A write transaction whose reads run before the SQLite write lock is taken.
+
+        On PostgreSQL (row locks, no global writer) this is ``write()``.  On SQLite the
+        transaction starts as a read; its first write takes the lock (``_Upgrade``), after
+        which the rows registered with ``guard`` are checked unchanged, or ``RowMoved`` is
+        raised and nothing is written: run the work again in ``write()``.
+        """
+        if not self.is_sqlite:
+            with self.write() as s:
+                yield s
+            return
+        with ExitStack() as stack:  # closed last: the lock outlives the commit
+            upgrade = _Upgrade(self._write_lock, stack)
+            with self._reader() as s, s.begin():
+                conn = s.connection()
+                conn.info[_UPGRADE] = upgrade
+                s.info["upgrade"] = upgrade
+                try:
+                    yield s
+                finally:
+                    conn.info.pop(_UPGRADE, None)
+
+    def guard(self, s: Session, sql: str, params: tuple[Any, ...]) -> None:
+        """In ``optimistic()``: the rows ``sql`` returns must be the same when the lock is taken."""
+        upgrade = s.info.get("upgrade")
+        if isinstance(upgrade, _Upgrade):
+            upgrade.guard(s.connection().connection.dbapi_connection, sql, params)
 
     @contextmanager
     def read(self) -> Iterator[Session]:

@@ -9,6 +9,7 @@ from sqlalchemy import Select, bindparam, func, insert, select, update
 from sqlalchemy.orm import Session as Db
 from sqlalchemy.orm import defer
 
+from trustscout.store.database import Database
 from trustscout.store.models import (
     Condition,
     Encounter,
@@ -114,6 +115,17 @@ _ENCOUNTER = (select(Encounter).where(Encounter.session_id == bindparam("sid"),
                                       Encounter.within_index == bindparam("within"))
               .options(*(defer(c) for c in _RECORD_ONLY)))
 _ENCOUNTER_COUNT = select(func.count(Encounter.id)).where(Encounter.session_id == bindparam("sid"))
+
+
+#: What an optimistic submission (``Database.optimistic``) re-checks under the write lock:
+#: every participant request that changes a session moves its ``seq`` or its last activity,
+#: and the idle sweep its status.
+_SESSION_GUARD = "SELECT seq, status, last_activity_at FROM session WHERE id = ?"
+
+
+def guard_session(database: Database, db: Db, session_id: int) -> None:
+    """The session row must be as read now when this transaction first writes (SQLite)."""
+    database.guard(db, _SESSION_GUARD, (session_id,))
 
 
 def session_by_token(db: Db, token_hash: str, for_update: bool = False) -> Session | None:
