@@ -28,7 +28,9 @@ from sqlalchemy.exc import (
 )
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 
+from trustscout.api import offload
 from trustscout.api.body_limit import BodyLimit
+from trustscout.api.lean import lean_routes
 from trustscout.domain.explanation.render import TemplateProblem
 from trustscout.services.errors import Conflict, Forbidden, Invalid, NotFound, Refused
 from trustscout.settings import Settings, get_settings
@@ -51,6 +53,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         app.state.db = Database(settings.database_url)
+        offload.configure(sqlite=app.state.db.is_sqlite)
         try:
             yield
         finally:
@@ -67,6 +70,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         router = _optional(name)
         if router is not None:
             app.include_router(router)
+    app.router.routes[0:0] = lean_routes(app.router.routes)
     if settings.static_dir.is_dir():
         app.mount("/static", StaticFiles(directory=settings.static_dir), name="static")
     _handlers(app, settings)

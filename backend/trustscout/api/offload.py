@@ -26,13 +26,28 @@ T = TypeVar("T")
 #: Threads for database work.  Fewer than PostgreSQL's pool (10 + 20 overflow) so a burst
 #: queues here, where waiting is cheap, instead of timing out on a pool checkout.
 THREADS = 24
+#: On SQLite one thread per process: writes are serialised by the write lock anyway, and 24
+#: threads queued on it spent the CPU on lock and GIL handoffs (BENCHMARKS.md, Load, fourth
+#: pass); requests queue on the executor instead, in arrival order.
+SQLITE_THREADS = 1
+_threads = THREADS
 _pool: ThreadPoolExecutor | None = None
+
+
+def configure(sqlite: bool) -> None:
+    """Size the pool for the app's database (called at start-up, before any request)."""
+    global _threads, _pool
+    wanted = SQLITE_THREADS if sqlite else THREADS
+    if _pool is not None and wanted != _threads:
+        _pool.shutdown(wait=False)
+        _pool = None
+    _threads = wanted
 
 
 def _executor() -> ThreadPoolExecutor:
     global _pool
     if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=THREADS, thread_name_prefix="trustscout-db")
+        _pool = ThreadPoolExecutor(max_workers=_threads, thread_name_prefix="trustscout-db")
     return _pool
 
 
