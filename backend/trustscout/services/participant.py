@@ -8,6 +8,7 @@ holds the session's lock (``FOR UPDATE`` on PostgreSQL, ``BEGIN IMMEDIATE`` on S
 
 from __future__ import annotations
 
+import hashlib
 import json
 import secrets
 from collections.abc import Callable
@@ -140,8 +141,7 @@ def _submit_in(db: Database, transaction: Callable[[], AbstractContextManager[An
         repo.guard_session(db, s, sess.id)
         # Stored and hashed without the participant's recruitment ids (an unkeyed hash of a
         # payload holding an id would let anyone holding a guess test it).
-        stored = ctx.scrub(_stored_payload(payload))
-        phash = digest({"kind": kind, "payload": stored})
+        stored, phash = _stored_and_hash(ctx, kind, payload)
         if seq < sess.seq:
             rec = repo.step_record(s, sess.id, seq)
             if rec is not None and rec.payload_hash == phash:
@@ -180,14 +180,35 @@ def _submit(ctx: Ctx, seq: int, kind: str, payload: dict[str, Any], phash: str,
     return response
 
 
-def _stored_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    """Round-trip through canonical JSON so what is stored is exactly what was hashed."""
-    return dict(json.loads(canonical_json(payload)))
+def _stored_and_hash(ctx: Ctx, kind: str, payload: dict[str, Any]) -> tuple[dict[str, Any], str]:
+    """The payload as stored (round-tripped through canonical JSON, so what is stored is
+    exactly what was hashed, and scrubbed) and the hash of ``{"kind", "payload"}``.
+
+    Canonical JSON of that pair is the payload's canonical text inside a fixed frame (keys
+    sorted, no spaces), so when scrubbing changed nothing the hash is taken from the text
+    already written instead of encoding the payload a second time.
+    """
+    text = canonical_json(payload)
+    plain = dict(json.loads(text))
+    stored = ctx.scrub(plain)
+    if stored is not plain:
+        return stored, digest({"kind": kind, "payload": stored})
+    framed = f'{{"kind":{canonical_json(kind)},"payload":{text}}}'
+    return stored, hashlib.sha256(framed.encode("utf-8")).hexdigest()
 
 
 def ask(db: Database, token: str, seq: int, question: str, client_time: float | None) -> dict[str, Any]:
-    with db.write() as s:
+    try:  # as submit: the reads without the SQLite write lock
+        return _ask_in(db, db.optimistic, token, seq, question, client_time)
+    except RowMoved:
+        return _ask_in(db, db.write, token, seq, question, client_time)
+
+
+def _ask_in(db: Database, transaction: Callable[[], AbstractContextManager[Any]], token: str, seq: int,
+            question: str, client_time: float | None) -> dict[str, Any]:
+    with transaction() as s:
         ctx = by_token(s, token, for_update=True)
+        repo.guard_session(db, s, ctx.sess.id)
         sess = ctx.sess
         pos = ctx.pos
         if pos.phase != Phase.ENCOUNTER or seq != sess.seq:
