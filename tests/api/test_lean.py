@@ -5,7 +5,6 @@ step accepted through one is the step the other replays for the same submission.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import pytest
