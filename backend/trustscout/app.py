@@ -42,7 +42,8 @@ MAX_BODY_BYTES = 1_048_576
 #: The console's config upload reads a whole config (up to 2 MB, refused with a page above
 #: that) as a form field or file: its form parser stops at 4 x that, so the body may be as large.
 LARGER_BODIES = {"/console/studies/load": 4 * MAX_CONFIG_BYTES + 65_536}
-OPTIONAL_ROUTERS = ("trustscout.web.participant", "trustscout.web.console", "trustscout.api.researcher")
+OPTIONAL_ROUTERS = ("trustscout.web.home", "trustscout.web.participant", "trustscout.web.console",
+                    "trustscout.api.researcher")
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

@@ -1,4 +1,5 @@
-"""Researcher-only JSON (``/api/v1/researcher``): the live monitor's data and the study list.
+"""Researcher-only JSON (``/api/v1/researcher``): the live monitor's data, the study list and
+the conditions of simulated sessions (for ``trustscout simulate --url``).
 
 Authenticated by the console session cookie only (a participant's bearer token opens
 nothing here); reads only, so no CSRF token is needed (SameSite=Strict keeps the cookie
@@ -15,7 +16,8 @@ from starlette.concurrency import run_in_threadpool
 from trustscout.api.strict_json import StrictJSONRoute
 from trustscout.services import access
 from trustscout.services import console as views
-from trustscout.web.console_access import Viewer
+from trustscout.services import simulated
+from trustscout.web.console_access import Analyst, Viewer
 from trustscout.web.console_auth import Researcher
 
 router = APIRouter(prefix="/api/v1/researcher", tags=["researcher"], route_class=StrictJSONRoute)
@@ -31,3 +33,11 @@ async def study_list(request: Request, user: Researcher) -> list[dict[str, Any]]
 async def monitor(request: Request, slug: str, user: Viewer) -> dict[str, Any]:
     """Sessions in progress: step kind and seq, mission and building, last activity, idle flag."""
     return await run_in_threadpool(views.monitor, request.app.state.db, slug)
+
+
+@router.get("/studies/{slug}/simulated/conditions")
+async def simulated_conditions(request: Request, slug: str, user: Analyst) -> dict[str, Any]:
+    """Label → condition cell id of the study's simulated and test sessions (never real
+    participants'), for ``trustscout simulate --url`` to report per condition."""
+    found = await run_in_threadpool(simulated.conditions, request.app.state.db, slug)
+    return {"study": slug, "conditions": found}

@@ -3,8 +3,14 @@
 Against ``--url``, or against a server this command starts on the database in
 ``DATABASE_URL`` (the sessions stay there, flagged simulated, and exports leave them out by
 default).  Sessions are flagged simulated by a preview token signed with the server secret:
-minted here for the server this command starts, passed with ``--token`` for ``--url``.  A progress bar goes to stderr; the summary per condition to stdout (``--json``:
-the summary as JSON with ``completed`` and ``failed``).  Exit status 1 when a session failed.
+minted here for the server this command starts, passed with ``--token`` for ``--url``.
+A progress bar goes to stderr; the summary per condition to stdout (``--json``: the summary
+as JSON with ``completed`` and ``failed``).  Exit status 1 when a session failed.
+
+The participant API never tells a bot its condition.  On a server this command starts, the
+conditions are read from its database; against ``--url`` they are read through the
+researcher API, logged in as ``--researcher EMAIL`` (an analyst of the study or above) with
+the password from ``TRUSTSCOUT_PASSWORD`` (asked for on a terminal when unset).
 """
 
 from __future__ import annotations
@@ -40,6 +46,9 @@ def register(sub: Any) -> None:
     p.add_argument("--token", default=os.environ.get("TRUSTSCOUT_SIMULATE_TOKEN"),
                    help="With --url: a simulated-session token minted on that server with "
                    "`trustscout token STUDY --kind simulated` (or TRUSTSCOUT_SIMULATE_TOKEN).")
+    p.add_argument("--researcher", default=os.environ.get("TRUSTSCOUT_RESEARCHER"), metavar="EMAIL",
+                   help="With --url: a researcher account (analyst or above in the study) to read "
+                   "each bot's condition with; its password from TRUSTSCOUT_PASSWORD.")
     p.add_argument("--human-model", choices=tuple(humans.MODELS), default="follow")
     p.add_argument("--p-follow", type=float, default=0.5, help="Follow probability of --human-model random.")
     p.add_argument("--seed", type=int, default=0)
@@ -62,12 +71,43 @@ def _key(args: argparse.Namespace, database_url: str | None) -> AnswerKey | None
     return None
 
 
-def _conditions(database_url: str | None, slug: str, records: list[SessionRecord]) -> dict[str, str]:
-    if not database_url or all(r.condition for r in records):
-        return {}
-    from trustscout.sim.lookup import conditions_by_label
+def _password(email: str) -> str:
+    password = os.environ.get("TRUSTSCOUT_PASSWORD")
+    if password:
+        return password
+    if sys.stdin.isatty():
+        import getpass
 
-    return conditions_by_label(database_url, slug, [r.label for r in records])
+        return getpass.getpass(f"password of {email}: ")
+    raise CommandError("--researcher needs the account's password in TRUSTSCOUT_PASSWORD")
+
+
+def _conditions(args: argparse.Namespace, url: str, database_url: str | None,
+                records: list[SessionRecord]) -> dict[str, str]:
+    """Each bot's condition: through the researcher API against --url with --researcher,
+    else from the database this command shares with the server (the same service)."""
+    if all(r.condition for r in records):
+        return {}
+    if args.url and args.researcher:
+        from trustscout.sim.researcher import ResearcherError, fetch_conditions
+
+        try:
+            return fetch_conditions(url, args.study, args.researcher, _password(args.researcher))
+        except ResearcherError as exc:
+            print(f"warning: conditions unknown: {exc}", file=sys.stderr)
+            return {}
+    if not database_url:
+        print("note: conditions are unknown; pass --researcher EMAIL (password in TRUSTSCOUT_PASSWORD) "
+              "to read them from the server", file=sys.stderr)
+        return {}
+    from trustscout.services.simulated import conditions
+    from trustscout.store.database import Database
+
+    db = Database(database_url)
+    try:
+        return conditions(db, args.study)
+    finally:
+        db.dispose()
 
 
 def _check_study(url: str, slug: str) -> None:
@@ -127,7 +167,7 @@ def simulate(args: argparse.Namespace) -> int:
         )
         with tqdm(total=args.participants, unit="participant", file=sys.stderr, desc="simulating") as bar:
             records = run(spec, key=key, on_done=lambda _r: bar.update(1))
-        summary = summarise(records, _conditions(database_url, args.study, records))
+        summary = summarise(records, _conditions(args, url, database_url, records))
     finally:
         if server is not None:
             server.stop()

@@ -137,3 +137,18 @@ def timeline(db: Db, session_id: int) -> dict[str, list[Any]]:
 
 def condition_of(db: Db, session: Session) -> Condition | None:
     return db.get(Condition, session.condition_id) if session.condition_id is not None else None
+
+
+def flagged_conditions(db: Db, study_id: int) -> dict[str, str]:
+    """Label → cell id of the latest simulated or test session that arrived with that label
+    (``?label=`` tags); sessions of real participants are never read."""
+    rows = db.execute(
+        select(Identity.external_id, Condition.cell_id)
+        .join(Session, Session.participant_id == Identity.participant_id)
+        .join(Condition, Condition.id == Session.condition_id)
+        .where(Identity.study_id == study_id, Identity.platform == "label",
+               Identity.external_id.is_not(None),
+               (Session.simulated.is_(True)) | (Session.test.is_(True)))
+        .order_by(Session.id)
+    )
+    return {str(label): str(cell) for label, cell in rows}
