@@ -1,4 +1,4 @@
-"""``trustscout study …``: validate, schema, conditions, preview (and load, with the store)."""
+"""``trustscout study …``: validate, schema, conditions, preview, texts (and load, with the store)."""
 
 from __future__ import annotations
 
@@ -37,6 +37,10 @@ def register(sub: Any) -> None:
     pv.add_argument("--condition", help="One condition id (default: every condition).")
     pv.add_argument("--json", action="store_true")
     pv.set_defaults(func=preview)
+
+    t = ss.add_parser("texts", help="Every text a participant can read, per condition (for an ethics board).")
+    t.add_argument("file")
+    t.set_defaults(func=texts)
 
     try:  # `study load`, `study versions` … need the database layer.
         importlib.import_module("trustscout.cli.study_store").register(ss)
@@ -92,6 +96,16 @@ def preview(args: argparse.Namespace) -> int:
         return 0
     for result in results:
         _print_preview(result)
+    return 0
+
+
+def texts(args: argparse.Namespace) -> int:
+    """The console's texts download, from a config file."""
+    from trustscout.services.robot_texts import all_texts
+    from trustscout.web.participant import strings
+
+    cfg = load_file(args.file)
+    sys.stdout.write(all_texts(cfg, strings(cfg.language)))
     return 0
 
 

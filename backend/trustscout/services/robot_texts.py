@@ -6,44 +6,76 @@ preview's teammate who follows the robot's advice, so the texts are the model's 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from trustscout.domain.robot import Robot
+from trustscout.domain.rounding import whole
+from trustscout.services.study_texts import study_texts
 from trustscout.study.conditions import cells, find_cell
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.encounter import assess, resolve, shown_report, visit_order
 from trustscout.study.preview import PREVIEW_SEED, preview_cell
-from trustscout.study.robot_factory import build_mission, robot_setup
+from trustscout.study.robot_factory import build_mission, reward_model, robot_setup
 
 FLOW_TEXTS = ("consent", "instructions", "debrief", "withdraw_offer")
+#: The outcome screen's interface strings (``frontend/templates/participant/strings``) the
+#: download quotes; the console passes the study language's strings.
+OUTCOME_STRINGS = ("outcome_inside", "outcome_injured", "outcome_not_injured", "outcome_minutes",
+                   "outcome_health", "outcome_robot_right", "outcome_robot_wrong")
 
 
-def all_texts(cfg: StudyConfig) -> str:
-    """Plain text: per condition, the flow texts and every building's report and after-texts."""
-    out = [f"Study {cfg.slug}: {cfg.title}", "=" * 72, ""]
-    for name in ("eligibility", "completion", "declined", "screened_out", "full", "failed_checks", "withdrawn", "expired"):
-        out += [f"[{name}] {getattr(cfg.texts, name)}"]
-    for survey in cfg.surveys:
-        out += ["", f"Survey {survey.id}: {survey.title}", survey.instructions]
-        out += [f"  - {item.id} ({item.type}): {item.prompt}" for item in survey.items]
-    if cfg.quiz:
-        out += ["", "Quiz"] + [f"  - {q.id}: {q.prompt}" for q in cfg.quiz.questions]
+def _fmt(template: str, **values: Any) -> str:
+    for k, v in values.items():
+        template = template.replace("{" + k + "}", str(v))
+    return template
+
+
+def _outcome(cfg: StudyConfig, ui: Mapping[str, Any], building: dict[str, Any], action: str) -> str:
+    """The outcome screen for ``action`` at a previewed building, as the participant reads it."""
+    threat = building["threat"]
+    result = reward_model(cfg).outcome(action, threat)
+    label = next((t.label for t in cfg.threats if t.id == threat), threat)
+    parts = [_fmt(ui.get("outcome_inside", "Inside {building}: {threat}"), building=building["building"], threat=label),
+             ui.get("outcome_injured", "injured") if result.injured else ui.get("outcome_not_injured", "not injured"),
+             _fmt(ui.get("outcome_minutes", "{minutes} min"), minutes=whole(result.minutes))]
+    if result.health_lost:
+        parts.append(_fmt(ui.get("outcome_health", "{health}"), health=f"{result.health_lost:g}"))
+    right = building["robot_correct"]
+    parts.append(ui.get("outcome_robot_right" if right else "outcome_robot_wrong", "robot right" if right else "robot wrong"))
+    return " ".join(p if p.endswith(".") else p + "." for p in parts)
+
+
+def all_texts(cfg: StudyConfig, ui: Mapping[str, Any] | None = None) -> str:
+    """Plain text: the shared texts (endings, eligibility, surveys with their response
+    options, the quiz with its answers, briefings), then per condition the flow texts and,
+    for every building of the preview run, the robot's report, its answers to each question
+    the participant may ask, and the outcome screen for each choice with what the robot
+    says after it.  ``ui``: the interface strings of the study's language."""
+    ui = ui or {}
+    out = [f"Study {cfg.slug}: {cfg.title}", "=" * 72, ""] + study_texts(cfg)
+    choices = {"no_gear": "without protective gear", "gear": "with protective gear"}
     for cell in cells(cfg):
         factors = {**cell.factors(), "condition": cell.id}
         out += ["", "=" * 72, f"Condition {cell.id}: " + ", ".join(f"{k}={v}" for k, v in cell.factors().items()), ""]
         for name in FLOW_TEXTS:
             out += [f"[{name}]", cfg.texts.for_cell(name, factors), ""]
+        setup = robot_setup(cfg, cell.levels_for_mission(0))
+        if setup.on_demand:
+            out += ["On-demand questions: " + "; ".join(f"{t} = {cfg.texts.question_label(t)!r}" for t in setup.on_demand), ""]
         result = preview_cell(cfg, cell)
         for m in result["missions"]:
             out += [f"-- mission {m['name']}{' (practice)' if m['practice'] else ''}"]
             for b in m["buildings"]:
                 out.append(f"  {b['step']:>2}. {b['building']}: {b['text']}")
+                for tid, answer in b.get("on_demand", {}).items():
+                    out.append(f"      (asked {cfg.texts.question_label(tid)!r}) {answer}")
+                for action in (b["recommendation"], "gear" if b["recommendation"] == "no_gear" else "no_gear"):
+                    followed = "following the advice" if action == b["recommendation"] else "against the advice"
+                    out.append(f"      (entered {choices[action]}, {followed}) {_outcome(cfg, ui, b, action)}")
                 for extra in ("after", "learned"):
                     if b.get(extra):
                         out.append(f"      ({extra}) {b[extra]}")
-        setup = robot_setup(cfg, cell.levels_for_mission(0))
-        if setup.on_demand:
-            out += ["", "On-demand questions: " + "; ".join(f"{t} = {cfg.texts.question_label(t)!r}" for t in setup.on_demand)]
     return "\n".join(out) + "\n"
 
 

@@ -56,6 +56,7 @@ def preview_cell(cfg: StudyConfig, cell: Cell) -> dict[str, Any]:
                     "text": shown_report(setup, a).text,
                     "after": shown_after(setup, report).text,
                     "learned": report.texts.get("learned", ""),
+                    "on_demand": {t: a.explanations[t] for t in setup.on_demand if t in a.explanations},
                 }
             )
         if not practice:

@@ -24,6 +24,7 @@ from trustscout.study.config.yaml_text import MAX_CONFIG_BYTES as CONFIG_LIMIT
 from trustscout.web.console_access import Analyst, OwnerForm, Viewer
 from trustscout.web.console_auth import PREFIX, Changing, Researcher
 from trustscout.web.console_render import render
+from trustscout.web.participant import strings
 
 router = APIRouter(prefix=PREFIX, include_in_schema=False)
 CONFIG_DIR = PROJECT_ROOT / "experiment_configs"
@@ -156,7 +157,7 @@ async def texts(request: Request, slug: str, user: Analyst) -> Response:
     view = await run_in_threadpool(views.study_view, _db(request), slug)
     if view.config is None:
         raise NotFound(f"study {slug!r} has no config")
-    body = await run_in_threadpool(robot_texts.all_texts, view.config)
+    body = await run_in_threadpool(robot_texts.all_texts, view.config, strings(view.config.language))
     return PlainTextResponse(body, headers={"Content-Disposition": f'attachment; filename="{slug}-texts.txt"',
                                             "Cache-Control": "no-store"})
 
