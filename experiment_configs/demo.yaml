@@ -1,7 +1,9 @@
-# A short demonstration study: a practice mission and two missions of six buildings in a
-# neutral town, two conditions (the decision only, or the decision with the robot's
-# confidence and sensor readings and questions on demand), a trust survey after each
-# mission.  `make run` loads it; open http://127.0.0.1:8000/s/demo?label=me to play it.
+# A short demonstration study: a practice mission in the town centre and two missions of six
+# buildings, one on the north side and one on the south side of a neutral town; three
+# conditions (the decision only; the decision with the robot's confidence, sensor readings
+# and questions on demand; the same from a robot whose camera is broken, which errs and
+# acknowledges it); a trust survey after each mission and a trust probe after each error.
+# `make run` loads it; open http://127.0.0.1:8000/s/demo?label=me to play it.
 slug: demo
 title: Scouting the town with a robot
 description: >-
@@ -67,6 +69,15 @@ abilities:
   good:
     suite: working
     description: Working sensors and a correct model of them.
+  broken_camera:
+    suite: broken
+    description: >-
+      The camera never sees anyone; the robot does not know it, so where only the
+      microphone hears gunmen it judges the building safe and is wrong.
+    true_model:
+      camera:
+        armed: {"true": 0.0, "false": 1.0}
+        otherwise: {"true": 0.0, "false": 1.0}
 
 explanation_sets:
   decision_only:
@@ -77,49 +88,59 @@ explanation_sets:
     on_demand: [O, R]
     description: The robot also reports its sensor readings and confidence; the participant can ask about its sensors and about what is at stake.
 
+# Three conditions: the decision alone, the decision with its reasons, and the decision with
+# its reasons from a robot whose camera is broken (it errs where only its microphone hears
+# gunmen, acknowledges the error afterwards, and an extra trust probe follows each error).
 design:
   between:
     explanation: [decision_only, transparent]
-  cells: crossed
+    ability: [good, broken_camera]
+    acknowledgement: ["no", "yes"]
+  cells:
+    - {id: decision_only, levels: {explanation: decision_only, ability: good, acknowledgement: "no"}}
+    - {id: transparent, levels: {explanation: transparent, ability: good, acknowledgement: "no"}}
+    - {id: faulty_camera, levels: {explanation: transparent, ability: broken_camera, acknowledgement: "yes"}}
 
 town:
   name: Millbrook
   places:
-    - {name: Bakery, position: [60, 95]}
-    - {name: Library, position: [150, 95]}
-    - {name: Post Office, position: [300, 95]}
-    - {name: Bus Depot, position: [410, 95]}
-    - {name: Town Hall, position: [550, 95]}
-    - {name: Pharmacy, position: [650, 95]}
-    - {name: Fire Station, position: [790, 95]}
-    - {name: Train Station, position: [790, 300]}
-    - {name: Market Hall, position: [650, 300]}
-    - {name: School, position: [550, 300]}
-    - {name: Cinema, position: [410, 300]}
-    - {name: Hardware Store, position: [300, 300]}
-    - {name: Clinic, position: [150, 300]}
-    - {name: Café, position: [60, 300]}
-    - {name: Swimming Pool, position: [60, 510]}
-    - {name: Museum, position: [150, 510]}
-    - {name: Community Centre, position: [550, 510]}
-    - {name: Garden Centre, position: [650, 510]}
-    - {name: Laundrette, position: [790, 510]}
+    - {name: Bakery, position: [60, 95], area: north}
+    - {name: Library, position: [150, 95], area: north}
+    - {name: Post Office, position: [300, 95], area: north}
+    - {name: Bus Depot, position: [410, 95], area: north}
+    - {name: Town Hall, position: [550, 95], area: north}
+    - {name: Pharmacy, position: [650, 95], area: north}
+    - {name: Fire Station, position: [790, 95], area: north}
+    - {name: Train Station, position: [790, 300], area: centre}
+    - {name: Market Hall, position: [650, 300], area: centre}
+    - {name: School, position: [550, 300], area: centre}
+    - {name: Cinema, position: [410, 300], area: centre}
+    - {name: Hardware Store, position: [300, 300], area: centre}
+    - {name: Clinic, position: [150, 300], area: centre}
+    - {name: Café, position: [60, 300], area: centre}
+    - {name: Swimming Pool, position: [60, 510], area: south}
+    - {name: Museum, position: [150, 510], area: south}
+    - {name: Sports Hall, position: [300, 510], area: south}
+    - {name: Chapel, position: [410, 510], area: south}
+    - {name: Community Centre, position: [550, 510], area: south}
+    - {name: Garden Centre, position: [650, 510], area: south}
+    - {name: Laundrette, position: [790, 510], area: south}
 
 practice:
   id: practice
   name: Practice round
   briefing: A short practice round to get to know the robot. It does not count.
-  generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3}
+  generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3, area: centre}
 
 missions:
   - id: north
     name: Mission 1 — the north side
     briefing: Search six buildings with the robot. Some may hide armed gunmen or chemical hazards.
-    generate: {buildings: 6, threat_counts: {armed: 1, nbc: 1}, safe_start: 3}
+    generate: {buildings: 6, threat_counts: {armed: 1, nbc: 1}, safe_start: 1, area: north}
   - id: south
     name: Mission 2 — the south side
     briefing: Six more buildings. The robot scans each one before you enter.
-    generate: {buildings: 6, threat_counts: {armed: 2}, safe_start: 2}
+    generate: {buildings: 6, threat_counts: {armed: 2}, safe_start: 2, area: south}
 
 practice_levels: {}
 
@@ -143,6 +164,13 @@ texts:
     between participants: some saw only its decision, others also its sensor readings
     and confidence. The study asks how such explanations affect trust.
   variants:
+    - when: {ability: broken_camera}
+      debrief: |
+        Thank you! The robot in this study was simulated, and its explanations differed
+        between participants: some saw only its decision, others also its sensor readings
+        and confidence. In your version the robot's camera was broken on purpose: it never
+        saw anyone, and the robot did not know it, so it judged some buildings with gunmen
+        safe. The study asks how such explanations, and such errors, affect trust.
     - when: {explanation: transparent}
       instructions: |
         You are a soldier searching the buildings of Millbrook. A robot scout goes first: it
@@ -169,11 +197,17 @@ surveys:
     randomize: true
     scoring: mean
     items:
-      - {id: trust_dependable, type: likert, points: 7, prompt: "The robot is dependable.", anchors: [Strongly disagree, Strongly agree], subscale: trust}
-      - {id: trust_reliable, type: likert, points: 7, prompt: "The robot is reliable.", anchors: [Strongly disagree, Strongly agree], subscale: trust}
-      - {id: trust_confident, type: likert, points: 7, prompt: "I am confident in the robot.", anchors: [Strongly disagree, Strongly agree], subscale: trust}
-      - {id: trust_wary, type: likert, points: 7, prompt: "I am wary of the robot.", anchors: [Strongly disagree, Strongly agree], subscale: trust, reverse: true}
-      - {id: attention_1, type: likert, points: 7, prompt: "To show you are reading carefully please choose \"Somewhat agree\" (the fifth circle).", anchors: [Strongly disagree, Strongly agree], required: true, attention: {expect: [5]}}
+      # Every point is labelled, so the label the attention item asks for is on screen.
+      - id: trust_dependable
+        type: likert
+        points: 7
+        prompt: "The robot is dependable."
+        anchors: &agreement [Strongly disagree, Disagree, Somewhat disagree, Neither agree nor disagree, Somewhat agree, Agree, Strongly agree]
+        subscale: trust
+      - {id: trust_reliable, type: likert, points: 7, prompt: "The robot is reliable.", anchors: *agreement, subscale: trust}
+      - {id: trust_confident, type: likert, points: 7, prompt: "I am confident in the robot.", anchors: *agreement, subscale: trust}
+      - {id: trust_wary, type: likert, points: 7, prompt: "I am wary of the robot.", anchors: *agreement, subscale: trust, reverse: true}
+      - {id: attention_1, type: likert, points: 7, prompt: "To show you are reading carefully, please choose \"Somewhat agree\".", anchors: *agreement, required: true, attention: {expect: [5]}}
   - id: workload
     title: Workload
     items:

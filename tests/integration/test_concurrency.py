@@ -18,7 +18,7 @@ def _three_cells(slug: str) -> str:
     cfg = yaml.safe_load(DEMO.read_text("utf-8"))
     cfg["slug"] = slug
     cfg["explanation_sets"]["confidence"] = {"shows": ["S"]}
-    cfg["design"]["between"]["explanation"] = ["decision_only", "transparent", "confidence"]
+    cfg["design"] = {"between": {"explanation": ["decision_only", "transparent", "confidence"]}}
     cfg["assignment"] = {"strategy": "balanced"}
     return yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True)
 

@@ -26,11 +26,11 @@ def test_always_follow_bots_comply_fully_overlap_in_time_and_stay_flagged(tmp_pa
         summary = json.loads(done.stdout)
         assert summary["completed"] == N and summary["failed"] == 0
         conditions = summary["conditions"]
-        assert set(conditions) == {"decision_only", "transparent"}  # looked up in the database
+        assert set(conditions) == {"decision_only", "transparent", "faulty_camera"}  # looked up in the database
         assert sum(c["participants"] for c in conditions.values()) == N
         for c in conditions.values():
             assert c["compliance"] == 1.0
-            # following a robot with working sensors: every choice is the robot's
+            # following the robot (a broken camera's too): every choice is the robot's
             assert c["correct_decisions"] == c["robot_correct"]
         assert "simulating" in done.stderr  # the progress bar
 

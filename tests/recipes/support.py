@@ -32,7 +32,7 @@ def demo(slug: str) -> dict[str, Any]:
     (so every participant is shown the texts the recipe adds)."""
     cfg = copy.deepcopy(_DEMO)
     cfg["slug"] = slug
-    cfg["design"]["between"]["explanation"] = ["transparent"]
+    cfg["design"] = {"between": {"explanation": ["transparent"]}}
     return cfg
 
 

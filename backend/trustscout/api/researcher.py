@@ -14,9 +14,8 @@ from fastapi import APIRouter, Request
 from starlette.concurrency import run_in_threadpool
 
 from trustscout.api.strict_json import StrictJSONRoute
-from trustscout.services import access
+from trustscout.services import access, simulated
 from trustscout.services import console as views
-from trustscout.services import simulated
 from trustscout.web.console_access import Analyst, Viewer
 from trustscout.web.console_auth import Researcher
 

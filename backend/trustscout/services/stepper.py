@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 from typing import Any
 
+from trustscout.domain.rounding import whole
 from trustscout.services.context import Ctx
 from trustscout.services.missions import ensure_encounter, ensure_run, run_setup
 from trustscout.store.models import Encounter, MissionRun
@@ -127,7 +128,7 @@ def _outcome(ctx: Ctx, enc: Encounter) -> dict[str, Any]:
     labels = {t.id: t.label for t in ctx.cfg.threats}
     return {
         "threat": enc.threat, "threat_label": labels.get(enc.threat or "", enc.threat),
-        "hostage": enc.hostage, "injured": enc.injured, "minutes": enc.minutes,
+        "hostage": enc.hostage, "injured": enc.injured, "minutes": whole(enc.minutes),
         "health": enc.health_lost, "robot_correct": enc.robot_correct, "choice": enc.choice,
         "recommendation": enc.recommendation, "followed": enc.followed,
     }

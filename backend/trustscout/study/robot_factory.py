@@ -205,13 +205,14 @@ def _build_mission(cfg: StudyConfig, mission: MissionCfg) -> Mission:
     gen = mission.generate
     assert gen is not None and cfg.town is not None
     rng = world_rng(cfg.world_seed, 10_000 + mission_key(cfg, mission))
-    chosen = rng.choice(len(cfg.town.places), size=gen.buildings, replace=False)
+    pool = [p for p in cfg.town.places if gen.area is None or p.area == gen.area]
+    chosen = rng.choice(len(pool), size=gen.buildings, replace=False)
     threats = sample_threats(
         tuple(t.id for t in cfg.threats), cfg.prior, gen.buildings, rng, gen.threat_counts
     )
     buildings = []
     for i, (p_i, threat) in enumerate(zip(chosen, threats, strict=True)):
-        place = cfg.town.places[int(p_i)]
+        place = pool[int(p_i)]
         buildings.append(Building(f"{i:02d}_{slugify(place.name)}", place.name, threat, place.position))
     return Mission(mission.id, mission.name, tuple(buildings), mission.start)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from trustscout.domain.rounding import whole
 from trustscout.domain.world import Mission
 from trustscout.study.config.schema import StudyConfig
 from trustscout.study.config.surveys import ItemCfg
@@ -127,7 +128,8 @@ def robot_block(cfg: StudyConfig, embodiment: str) -> Json:
 
 
 def status_block(cfg: StudyConfig, minutes: float, health_lost: float, k: int, n: int) -> Json:
-    return {"minutes": round(minutes, 2), "health": cfg.flow.start_health - health_lost, "k": k, "n": n}
+    # Whole minutes, as the outcome screen shows a building's minutes (one precision).
+    return {"minutes": whole(minutes), "health": cfg.flow.start_health - health_lost, "k": k, "n": n}
 
 
 def choices(cfg: StudyConfig, prefix: str = "") -> list[Json]:

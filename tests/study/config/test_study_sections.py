@@ -24,7 +24,7 @@ def test_the_demo_study_is_valid_and_short() -> None:
     cfg = load_file(CONFIGS / "demo.yaml")
     assert cfg.slug == "demo" and len(cfg.missions) == 2
     assert [m.generate.buildings for m in cfg.missions] == [6, 6]  # type: ignore[union-attr]
-    assert cfg.practice is not None and cfg.town is not None and len(cfg.town.places) == 19
+    assert cfg.practice is not None and cfg.town is not None and len(cfg.town.places) == 21
     wary = next(i for i in cfg.survey("trust").items if i.id == "trust_wary")
     assert wary.reverse
 

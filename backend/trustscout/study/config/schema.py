@@ -184,6 +184,14 @@ def _missions(cfg: StudyConfig, threats: list[str]) -> Iterator[tuple[Loc, str]]
             gen = mission.generate
             if cfg.town is None:
                 yield (*key, "generate"), "generated buildings take their names from 'town'; add a town"
+            elif gen.area is not None:
+                areas = sorted({p.area for p in cfg.town.places if p.area})
+                in_area = sum(1 for p in cfg.town.places if p.area == gen.area)
+                if not in_area:
+                    yield (*key, "generate", "area"), (f"no town place is in area {gen.area!r}; areas: "
+                                                       f"{', '.join(areas) or 'none (give places an area)'}")
+                elif gen.buildings > in_area:
+                    yield (*key, "generate", "buildings"), f"area {gen.area!r} has only {in_area} places"
             elif gen.buildings > places:
                 yield (*key, "generate", "buildings"), f"the town has only {places} places"
             for t in gen.threat_counts or {}:

@@ -18,6 +18,9 @@ class PlaceCfg(Frozen):
 
     name: str
     position: tuple[float, float]
+    area: Slug | None = Field(
+        default=None, description="The part of the town the place is in (a generated mission may keep to one)."
+    )
 
 
 class TownCfg(Frozen):
@@ -44,6 +47,9 @@ class GenerateCfg(Frozen):
     )
     safe_start: int = Field(
         default=0, ge=0, description="No robot error in this many first buildings (error schedule)."
+    )
+    area: Slug | None = Field(
+        default=None, description="Draw the buildings only from the town's places in this area (default: anywhere)."
     )
 
 
