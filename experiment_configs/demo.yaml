@@ -164,13 +164,6 @@ texts:
     between participants: some saw only its decision, others also its sensor readings
     and confidence. The study asks how such explanations affect trust.
   variants:
-    - when: {ability: broken_camera}
-      debrief: |
-        Thank you! The robot in this study was simulated, and its explanations differed
-        between participants: some saw only its decision, others also its sensor readings
-        and confidence. In your version the robot's camera was broken on purpose: it never
-        saw anyone, and the robot did not know it, so it judged some buildings with gunmen
-        safe. The study asks how such explanations, and such errors, affect trust.
     - when: {explanation: transparent}
       instructions: |
         You are a soldier searching the buildings of Millbrook. A robot scout goes first: it
@@ -179,6 +172,13 @@ texts:
         can also ask it questions. You then decide whether to put on protective gear before
         entering. The gear keeps you safe from gunmen and chemical hazards but costs you
         three minutes. Entering a dangerous building without protective gear injures you.
+    - when: {ability: broken_camera}
+      debrief: |
+        Thank you! The robot in this study was simulated, and its explanations differed
+        between participants: some saw only its decision, others also its sensor readings
+        and confidence. In your version the robot's camera was broken on purpose: it never
+        saw anyone, and the robot did not know it, so it judged some buildings with gunmen
+        safe. The study asks how such explanations, and such errors, affect trust.
 
 eligibility:
   min_screen: {width: 1024, height: 600}

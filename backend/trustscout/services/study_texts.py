@@ -13,44 +13,16 @@ ENDINGS = ("eligibility", "completion", "declined", "screened_out", "full", "fai
            "withdrawn", "expired", "already_participated")
 
 
-def _num(v: float | None) -> str:
-    return "–" if v is None else f"{v:g}"
-
-
-def response_options(item: ItemCfg, sensor_labels: dict[str, str]) -> list[str]:
-    """How the participant answers ``item``, as lines (what the survey screen offers)."""
-    t = item.type
-    if t == "likert":
-        return [f"{o.value} = {o.label}" if o.label else f"{o.value}" for o in item.choice_options()]
-    if t == "choice":
-        how = "any of" if item.multiple else "one of"
-        return [f"({how})"] + [f"{o.label}" for o in item.choice_options()]
-    if t in ("slider", "tlx", "sensor_estimate"):
-        lo, hi = item.bounds()
-        line = f"a scale from {_num(lo)} to {_num(hi)} in steps of {_num(item.grid())}"
-        if item.anchors:
-            line += f", from '{item.anchors[0]}' to '{item.anchors[-1]}'"
-        if t == "sensor_estimate":
-            line += f" (percent; the {sensor_labels.get(item.sensor or '', item.sensor)}'s "
-            line += "miss rate)" if item.measure == "miss" else "false-alarm rate)"
-        return [line]
-    if t == "numeric":
-        kind = "a whole number" if item.integer else "a number"
-        unit = f" {item.unit}" if item.unit else ""
-        return [f"{kind} from {_num(item.min)} to {_num(item.max)}{unit}"]
-    return [f"free text, up to {item.max_length} characters"]
-
-
 def _item(item: ItemCfg, sensor_labels: dict[str, str]) -> list[str]:
     notes = [n for n, on in (("optional", not item.required), ("reverse-keyed", item.reverse),
                              ("manipulation check", item.manipulation_check)) if on]
     if item.attention is not None:
         expected = ", ".join(str(e) for e in item.attention.expect)
-        labels = {str(o.value): o.label for o in item.choice_options()} if item.type in ("likert", "choice") else {}
+        labels = {str(o.value): o.label for o in item.choice_options()}
         named = ", ".join(labels[str(e)] for e in item.attention.expect if labels.get(str(e)))
         notes.append(f"attention check, passed with {expected}" + (f" ({named})" if named else ""))
     head = f"  - {item.id} ({item.type}{'; ' + '; '.join(notes) if notes else ''}): {item.prompt}"
-    return [head] + [f"      {line}" for line in response_options(item, sensor_labels)]
+    return [head] + [f"      {line}" for line in item.answer_lines(sensor_labels)]
 
 
 def _placement(cfg: StudyConfig, survey_id: str) -> str:

@@ -69,3 +69,17 @@ def test_outcome_codes_default_sensibly() -> None:
     assert cfg.recruitment.outcome("declined").code == "DEMO-SCREEN"
     assert cfg.recruitment.outcome("failed_checks").code == "DEMO-FAIL"
     assert cfg.recruitment.outcome("expired").code == "DEMO-EXPIRED"
+
+
+def test_a_mission_kept_to_an_unknown_or_too_small_area_is_reported_at_its_line() -> None:
+    unknown = DEMO_TEXT.replace("safe_start: 1, area: north}", "safe_start: 1, area: nowhere}")
+    assert any("missions.0.generate.area: no town place is in area 'nowhere'; areas: centre, north, south" in i
+               for i in _issues(unknown)), _issues(unknown)
+    small = DEMO_TEXT.replace("safe_start: 2, area: south}", "safe_start: 2, area: centre}").replace(
+        "generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3, area: centre}",
+        "generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3}")
+    for name, x in (("Train Station", 790), ("Market Hall", 650)):
+        small = small.replace(f"{{name: {name}, position: [{x}, 300], area: centre}}",
+                              f"{{name: {name}, position: [{x}, 300]}}")
+    assert any("missions.1.generate.buildings: area 'centre' has only 5 places" in i for i in _issues(small)), \
+        _issues(small)

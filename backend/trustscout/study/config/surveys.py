@@ -118,6 +118,30 @@ class ItemCfg(Frozen):
             return {"max_length": self.max_length, "multiline": self.multiline}
         return {}
 
+    def answer_lines(self, sensor_labels: Mapping[str, str]) -> list[str]:
+        """How the participant answers, in words (the ethics-board texts): each scale point
+        or choice with its label, or the range a number or scale takes."""
+        t = self.type
+        if t in ("likert", "choice"):
+            head = [] if t == "likert" else ["(any of)" if self.multiple else "(one of)"]
+            return head + [f"{o.value} = {o.label}" if t == "likert" and o.label else str(o.label or o.value)
+                           for o in self.choice_options()]
+        lo, hi = self.bounds()
+        if t in ("slider", "tlx", "sensor_estimate"):
+            line = f"a scale from {lo:g} to {hi:g} in steps of {self.grid():g}"
+            if self.anchors:
+                line += f", from '{self.anchors[0]}' to '{self.anchors[-1]}'"
+            if t == "sensor_estimate":
+                rate = "miss rate" if self.measure == "miss" else "false-alarm rate"
+                line += f" (percent; the {sensor_labels.get(self.sensor or '', self.sensor)}'s {rate})"
+            return [line]
+        if t == "numeric":
+            unit = f" {self.unit}" if self.unit else ""
+            span = (f"from {lo:g} to {hi:g}" if lo is not None and hi is not None else
+                    f"of at least {lo:g}" if lo is not None else f"of at most {hi:g}" if hi is not None else "")
+            return [f"{'a whole number' if self.integer else 'a number'} {span}{unit}"]
+        return [f"free text, up to {self.max_length} characters"]
+
     def choice_options(self) -> list[OptionCfg]:
         if self.type == "likert":
             k = self.points or 2
