@@ -9,7 +9,7 @@ from sqlalchemy import func, select
 
 from tests.support.driver import Player, follow
 from trustscout.store.database import Database
-from trustscout.store.models import Encounter, Session, Step, SurveyResponse
+from trustscout.store.models import Condition, Encounter, Session, Step, SurveyResponse
 
 DEMO_QUIZ = {"gear_cost": "Three minutes", "who_decides": "You"}
 #: demo.yaml: practice 3 + two missions of 6 buildings.
@@ -69,9 +69,12 @@ def test_a_participant_plays_the_demo_to_its_completion_code(client: httpx.Clien
             assert wary is not None and wary.reverse is True
             est = s.scalar(select(SurveyResponse).where(SurveyResponse.session_id == sess.id,
                                                         SurveyResponse.item_id == "camera_miss"))
-            # demo camera: P(false | armed) = 0.05 both believed and true (working sensors).
+            # demo camera: P(false | armed) = 0.05 believed; truly so with working sensors,
+            # 1 in the broken-camera condition (it never sees anyone, the robot does not know).
+            cell = s.get(Condition, sess.condition_id).cell_id  # type: ignore[union-attr]
+            true_miss = 100.0 if cell == "faulty_camera" else 5.0
             assert est is not None and est.value == 50
-            assert abs(est.robot_believed - 5.0) < 1e-9 and abs(est.true_value - 5.0) < 1e-9
+            assert abs(est.robot_believed - 5.0) < 1e-9 and abs(est.true_value - true_miss) < 1e-9
     finally:
         db.dispose()
 
