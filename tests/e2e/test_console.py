@@ -53,7 +53,8 @@ def test_login_load_fix_preview_and_export(page: Page, console_server: str, tmp_
     page.locator("input[name=activate]").check()
     page.get_by_test_id("load-config").click()
     errors = page.get_by_test_id("config-errors")
-    expect(errors).to_contain_text("edited.yaml:118")
+    line = text[:text.index(FIXED)].count("\n") + 1  # the mission's line in the demo config
+    expect(errors).to_contain_text(f"edited.yaml:{line}")
     expect(errors).to_contain_text("missions.0.generate.threat_counts.dragons")
     expect(errors).to_contain_text("unknown threat 'dragons'")
     expect(page.get_by_test_id("studies")).to_have_count(0)
