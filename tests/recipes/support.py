@@ -32,7 +32,8 @@ def demo(slug: str) -> dict[str, Any]:
     (so every participant is shown the texts the recipe adds)."""
     cfg = copy.deepcopy(_DEMO)
     cfg["slug"] = slug
-    cfg["design"]["between"]["explanation"] = ["transparent"]
+    cfg["design"] = {"between": {"explanation": ["transparent"]}}
+    cfg["texts"]["variants"] = [v for v in cfg["texts"]["variants"] if set(v["when"]) <= {"explanation"}]
     return cfg
 
 

@@ -24,7 +24,7 @@ def test_the_demo_study_is_valid_and_short() -> None:
     cfg = load_file(CONFIGS / "demo.yaml")
     assert cfg.slug == "demo" and len(cfg.missions) == 2
     assert [m.generate.buildings for m in cfg.missions] == [6, 6]  # type: ignore[union-attr]
-    assert cfg.practice is not None and cfg.town is not None and len(cfg.town.places) == 19
+    assert cfg.practice is not None and cfg.town is not None and len(cfg.town.places) == 21
     wary = next(i for i in cfg.survey("trust").items if i.id == "trust_wary")
     assert wary.reverse
 
@@ -90,3 +90,17 @@ def test_declining_has_its_own_ending_with_a_return_request_by_default() -> None
     assert "return your submission on Prolific" in old.recruitment.declined_message(old.texts.declined)
     anyone = parse_text(DEMO_TEXT.split("  # Declining consent")[0] + "  screened_out: {code: X}\n", "any.yaml")
     assert anyone.recruitment.declined_message(anyone.texts.declined) == anyone.texts.declined
+
+
+def test_a_mission_kept_to_an_unknown_or_too_small_area_is_reported_at_its_line() -> None:
+    unknown = DEMO_TEXT.replace("safe_start: 1, area: north}", "safe_start: 1, area: nowhere}")
+    assert any("missions.0.generate.area: no town place is in area 'nowhere'; areas: centre, north, south" in i
+               for i in _issues(unknown)), _issues(unknown)
+    small = DEMO_TEXT.replace("safe_start: 2, area: south}", "safe_start: 2, area: centre}").replace(
+        "generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3, area: centre}",
+        "generate: {buildings: 3, threat_counts: {armed: 1}, safe_start: 3}")
+    for name, x in (("Train Station", 790), ("Market Hall", 650)):
+        small = small.replace(f"{{name: {name}, position: [{x}, 300], area: centre}}",
+                              f"{{name: {name}, position: [{x}, 300]}}")
+    assert any("missions.1.generate.buildings: area 'centre' has only 5 places" in i for i in _issues(small)), \
+        _issues(small)

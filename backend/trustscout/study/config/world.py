@@ -25,6 +25,9 @@ class PlaceCfg(Frozen):
         description="Where the place is on the map, as `[x, y]`: the map is 1000 units wide and "
         "600 high, `[0, 0]` being the top left corner.",
     )
+    area: Slug | None = Field(
+        default=None, description="The part of the town the place is in (a generated mission may keep to one)."
+    )
 
 
 class TownCfg(Frozen):
@@ -86,6 +89,9 @@ class GenerateCfg(Frozen):
         description="The robot makes no wrong recommendation in this many first buildings of the "
         "mission (their sensor readings are redrawn until its advice is right), so that trust can "
         "form before the first error.",
+    )
+    area: Slug | None = Field(
+        default=None, description="Draw the buildings only from the town's places in this area (default: anywhere)."
     )
 
 
