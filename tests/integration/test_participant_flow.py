@@ -305,6 +305,7 @@ def test_a_test_link_for_one_condition_gets_it_at_consent_and_never_shows_it(cli
 def test_balance_ignores_decliners_and_frees_the_place_of_an_idle_session(server: Any, db_url: str) -> None:
     cfg = yaml.safe_load(DEMO.read_text("utf-8"))
     cfg.update(slug="pair", assignment={"strategy": "balanced"})
+    cfg["design"]["cells"] = [c for c in cfg["design"]["cells"] if c["id"] in ("decision_only", "transparent")]
     load_config(db_url, yaml.safe_dump(cfg, sort_keys=False))
 
     def at_consent(c: httpx.Client, pid: str) -> Player:
