@@ -59,6 +59,9 @@ EXPECTED: dict[tuple[str, str], tuple[str, int, dict[str, str] | None]] = {
     ("GET", "/console/studies/{slug}/participants/{code}"): ("analyst", 200, None),
     ("GET", "/console/studies/{slug}/summary"): ("analyst", 200, None),
     ("GET", "/console/studies/{slug}/plots/{name}.svg"): ("analyst", 200, None),
+    ("GET", "/console/studies/{slug}/plots/{name}.png"): ("analyst", 200, None),
+    ("GET", "/console/studies/{slug}/plots/{name}.csv"): ("analyst", 200, None),
+    ("GET", "/console/studies/{slug}/tables/{name}.csv"): ("analyst", 200, None),
     ("GET", "/console/studies/{slug}/explorer"): ("analyst", 200, None),
     ("GET", "/console/studies/{slug}/export.zip"): ("analyst", 200, None),
     ("GET", "/console/studies/{slug}/payments.csv"): ("owner", 200, None),
@@ -143,7 +146,8 @@ def test_each_role_reaches_exactly_its_routes_in_its_study_and_nothing_in_anothe
             if need == "any":
                 continue
             for slug, held in (("demo", True), ("other", False)):
-                path = template.format(slug=slug, code=site["codes"][slug], name="trust")
+                name = "by-factor" if "/tables/" in template else "trust"
+                path = template.format(slug=slug, code=site["codes"][slug], name=name)
                 form = dict(data or {}, csrf=csrf) if method == "POST" else None
                 r = client.request(method, path, data=form)
                 where = f"{role} {method} {path}: {r.status_code} {r.text[:200]}"

@@ -5,7 +5,7 @@ study through a real ``trustscout serve`` (as ``trustscout simulate`` does), one
 participant stops in the middle of a mission (so the monitor has a row) and one withdraws;
 then a researcher logs in through the login form and the crawl opens every page reachable
 by links from ``/console`` — every participant's timeline, the monitor, summary (with and
-without simulated sessions), plots, explorer, texts, payments, audit.  Any 4xx/5xx, a page
+without simulated sessions), every plot as SVG, PNG and CSV, the tables' CSVs, explorer, texts, payments, audit.  Any 4xx/5xx, a page
 cut short by a template error, or a timeline that does not list every building the
 participant reached fails the test.
 """
@@ -148,8 +148,9 @@ def test_every_console_page_reachable_by_links_opens_on_real_data(played: dict[s
     paths = {httpx.URL(u).path for u in pages}
     study = f"/console/studies/{slug}"
     for expected in ("", "/monitor", "/participants", "/summary", "/explorer", "/texts.txt",
-                     "/plots/reliance.svg", "/plots/agreement.svg", "/plots/trust.svg",
-                     "/payments.csv", "/export.zip"):
+                     "/plots/marginals.svg", "/plots/marginals.png", "/plots/marginals.csv",
+                     "/plots/agreement.svg", "/plots/missions.svg", "/plots/flow.svg",
+                     "/tables/by-factor.csv", "/tables/by-condition.csv", "/payments.csv", "/export.zip"):
         assert f"{study}{expected}" in paths, f"{study}{expected} never reached"
     assert "/console/audit" in paths
     assert any(u.endswith(f"{study}/summary?include_simulated=true&include_test=true") for u in pages), \

@@ -11,7 +11,7 @@ from fastapi.responses import HTMLResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from trustscout.export import archive, payments
-from trustscout.services import access, analysis, robot_texts
+from trustscout.services import access, robot_texts, summary_view
 from trustscout.services import console as views
 from trustscout.services.errors import NotFound
 from trustscout.store import researchers as audit_repo
@@ -54,24 +54,56 @@ async def payments_csv(request: Request, slug: str, user: Owner, list: str = "bo
                     headers={"Content-Disposition": f'attachment; filename="{slug}-{list}.csv"', "Cache-Control": "no-store"})
 
 
+def _scope(include_simulated: bool, include_test: bool, a: str | None, b: str | None) -> summary_view.Scope:
+    return summary_view.Scope(include_simulated, include_test, a or None, b or None)
+
+
 @router.get("/studies/{slug}/summary", response_class=HTMLResponse)
-async def summary(request: Request, slug: str, user: Analyst,
-                  include_simulated: bool = False, include_test: bool = False) -> Response:
-    data = await run_in_threadpool(analysis.summary, request.app.state.db, slug, include_simulated, include_test)
-    table = await run_in_threadpool(views.flow, request.app.state.db, slug)
-    q = f"?include_simulated={str(include_simulated).lower()}&include_test={str(include_test).lower()}"
-    return render(request, "summary.html", slug=slug, data=data, plots=analysis.PLOTS, query=q, flow=table,
-                  include_simulated=include_simulated, include_test=include_test)
+async def summary(request: Request, slug: str, user: Analyst, include_simulated: bool = False,
+                  include_test: bool = False, a: str | None = None, b: str | None = None) -> Response:
+    """``a`` and ``b``: the factors of the interaction (and ``a`` of the per-mission view)."""
+    scope = _scope(include_simulated, include_test, a, b)
+    view = await run_in_threadpool(summary_view.page, request.app.state.db, slug, scope)
+    return render(request, "summary.html", slug=slug, scope=scope,
+                  include_simulated=include_simulated, include_test=include_test, **view)
+
+
+async def _plot(request: Request, slug: str, name: str, fmt: str, scope: summary_view.Scope) -> Response:
+    body, media = await run_in_threadpool(summary_view.plot, request.app.state.db, slug, name, fmt, scope)
+    headers = {"Cache-Control": "no-store"}
+    if fmt != "svg":
+        headers["Content-Disposition"] = f'inline; filename="{slug}-{name}.{fmt}"'
+    return Response(body, media_type=media, headers=headers)
 
 
 @router.get("/studies/{slug}/plots/{name}.svg")
-async def plot(request: Request, slug: str, name: str, user: Analyst,
-               include_simulated: bool = False, include_test: bool = False) -> Response:
-    if name not in analysis.PLOTS:
-        raise NotFound(f"no plot {name!r}")
-    data = await run_in_threadpool(analysis.summary, request.app.state.db, slug, include_simulated, include_test)
-    svg = await run_in_threadpool(analysis.plot_svg, data, name)
-    return Response(svg, media_type="image/svg+xml", headers={"Cache-Control": "no-store"})
+async def plot_svg(request: Request, slug: str, name: str, user: Analyst, include_simulated: bool = False,
+                   include_test: bool = False, a: str | None = None, b: str | None = None) -> Response:
+    return await _plot(request, slug, name, "svg", _scope(include_simulated, include_test, a, b))
+
+
+@router.get("/studies/{slug}/plots/{name}.png")
+async def plot_png(request: Request, slug: str, name: str, user: Analyst, include_simulated: bool = False,
+                   include_test: bool = False, a: str | None = None, b: str | None = None) -> Response:
+    return await _plot(request, slug, name, "png", _scope(include_simulated, include_test, a, b))
+
+
+@router.get("/studies/{slug}/plots/{name}.csv")
+async def plot_csv(request: Request, slug: str, name: str, user: Analyst, include_simulated: bool = False,
+                   include_test: bool = False, a: str | None = None, b: str | None = None) -> Response:
+    """The numbers behind plot ``name``, one row per point."""
+    return await _plot(request, slug, name, "csv", _scope(include_simulated, include_test, a, b))
+
+
+@router.get("/studies/{slug}/tables/{name}.csv")
+async def table_csv(request: Request, slug: str, name: str, user: Analyst,
+                    include_simulated: bool = False, include_test: bool = False) -> Response:
+    """The summary's tables: by-factor (grouped, with CIs), by-condition (every condition ×
+    mission), scales (every condition × scale × occasion)."""
+    scope = _scope(include_simulated, include_test, None, None)
+    body = await run_in_threadpool(summary_view.table_csv, request.app.state.db, slug, name, scope)
+    return Response(body, media_type="text/csv; charset=utf-8",
+                    headers={"Content-Disposition": f'attachment; filename="{slug}-{name}.csv"', "Cache-Control": "no-store"})
 
 
 @router.get("/studies/{slug}/explorer", response_class=HTMLResponse)
