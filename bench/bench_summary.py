@@ -4,12 +4,15 @@ A migrated SQLite database is bulk-seeded (``tests/export/seeding.py``, no HTTP)
 completed participants of the demo study (one factor, trust and workload after each
 mission) and of wang2016 (60 conditions of 4 crossed factors, 8 missions × 15 buildings).
 Then a logged-in researcher asks the real app (``TestClient``) for the summary page and for
-every plot as SVG, PNG and CSV.  Reported: median wall time over 3 requests each.  Nothing
+every plot as SVG, PNG and CSV.  Reported: the page's median wall time over 3 requests,
+one request per plot and format.  Nothing
 is cached between requests, so every one reads and aggregates all rows again.
 """
 
 from __future__ import annotations
 
+import os
+import secrets
 import statistics
 import tempfile
 import time
@@ -29,18 +32,21 @@ from trustscout.store.database import Database
 
 N = 1000
 RUNS = 3
+PLOT_RUNS = 1
 STUDIES = ("demo", "wang2016")
 
 
-def _median(client: TestClient, path: str) -> tuple[float, int]:
-    times, size = [], 0
-    for _ in range(RUNS):
-        t0 = time.perf_counter()
+def _median(client: TestClient, path: str, runs: int = RUNS) -> tuple[float, float, int]:
+    """Median wall and CPU seconds (CPU of this process, the app's threads included)."""
+    times, cpu, size = [], [], 0
+    for _ in range(runs):
+        t0, c0 = time.perf_counter(), time.process_time()
         r = client.get(path)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         assert r.status_code == 200, f"{path}: {r.status_code} {r.text[:200]}"
         size = len(r.content)
-    return statistics.median(times), size
+    return statistics.median(times), statistics.median(cpu), size
 
 
 def main() -> None:
@@ -53,16 +59,17 @@ def main() -> None:
             print(f"  seeded {slug} in {time.perf_counter() - t0:.1f} s")
         researchers.create(db, EMAIL, PASSWORD)
         db.dispose()
-        with TestClient(create_app(Settings(database_url=url, env="test"))) as client:
+        with TestClient(create_app(Settings(database_url=url, env="test", secret=secrets.token_hex(16)))) as client:
             login(client)
             for slug in STUDIES:
-                page, size = _median(client, f"/console/studies/{slug}/summary")
-                print(f"  {slug}: summary page {page:.2f} s ({size / 1024:.0f} KiB HTML)")
+                page, cpu, size = _median(client, f"/console/studies/{slug}/summary")
+                print(f"  {slug}: summary page {page:.2f} s (CPU {cpu:.2f} s, {size / 1024:.0f} KiB HTML, "
+                      f"1-min load {os.getloadavg()[0]:.1f})")
                 for name in PLOTS:
                     cells = []
                     for fmt in ("svg", "png", "csv"):
-                        t, size = _median(client, f"/console/studies/{slug}/plots/{name}.{fmt}")
-                        cells.append(f"{fmt} {t:.2f} s/{size / 1024:.0f} KiB")
+                        t, cpu, size = _median(client, f"/console/studies/{slug}/plots/{name}.{fmt}", PLOT_RUNS)
+                        cells.append(f"{fmt} {t:.2f} s (CPU {cpu:.2f}) {size / 1024:.0f} KiB")
                     print(f"    {name:<12} " + ", ".join(cells))
 
 

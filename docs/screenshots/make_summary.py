@@ -2,7 +2,8 @@
 
 Starts the real server on a temporary SQLite database with wang2016 (120 simulated
 participants, bulk-seeded: 60 conditions of 4 factors) and demo (12 bots playing it through
-the participant API, so it has trust and workload scales and in-mission probes), logs a
+the participant API, with the weak sensors of the summary tests so the robot errs; it has
+trust and workload scales and in-mission probes), logs a
 researcher in in Debian's Chromium and saves, next to this file, the grouped table and
 each plot as it appears on the page:
 
@@ -24,16 +25,17 @@ from tests.e2e.server import CHROMIUM, CHROMIUM_ARGS  # noqa: E402
 from tests.export.seeding import seed_study  # noqa: E402
 from tests.support.databases import fresh_database, load_config  # noqa: E402
 from tests.support.server import serving  # noqa: E402
+from tests.web.test_console_summary import demo_erring  # noqa: E402
 
 from trustscout.services import researchers  # noqa: E402
 from trustscout.sim.answers import AnswerKey  # noqa: E402
 from trustscout.sim.driver import RunSpec, run  # noqa: E402
 from trustscout.sim.server import local_preview  # noqa: E402
 from trustscout.store.database import Database  # noqa: E402
-from trustscout.study.config import load_file  # noqa: E402
+from trustscout.study.config.loader import parse_text  # noqa: E402
 
 EMAIL, PASSWORD = "screenshots@example.org", "a long enough password"
-DEMO, WANG = ROOT / "experiment_configs" / "demo.yaml", ROOT / "experiment_configs" / "wang2016.yaml"
+WANG = ROOT / "experiment_configs" / "wang2016.yaml"
 VIEWS = {  # file name → (study, element on the summary page)
     "summary-table": ("wang2016", "[data-testid=summary-by-factor]"),
     "summary-marginals": ("wang2016", "#plot-marginals"),
@@ -50,14 +52,14 @@ VIEWS = {  # file name → (study, element on the summary page)
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp, fresh_database("sqlite", Path(tmp)) as url:
-        load_config(url, DEMO)
+        load_config(url, demo_erring())
         db = Database(url)
         seed_study(db, WANG, 0, simulated=120, seed=3)
         researchers.create(db, EMAIL, PASSWORD)
         db.dispose()
         with serving(url, log=Path(tmp) / "server.log") as srv, sync_playwright() as p:
             run(RunSpec(url=srv.url, study="demo", participants=12, concurrency=4, human_model="trust", seed=5,
-                        preview=local_preview("demo")), key=AnswerKey.from_config(load_file(DEMO)))
+                        preview=local_preview("demo")), key=AnswerKey.from_config(parse_text(demo_erring())))
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1440, "height": 900})
             page.goto(f"{srv.url}/console/login")

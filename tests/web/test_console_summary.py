@@ -1,7 +1,8 @@
 """The console summary a researcher shows a supervisor, on simulated data through HTTP.
 
 Once per module and database: wang2016 (4 crossed factors, 60 conditions, no surveys) and
-demo (one factor, trust and workload scales, in-mission probes) on a real server.  On
+demo (one factor, trust and workload scales, in-mission probes; its sensors made to miss
+half the time, so the robot errs) on a real server.  On
 SQLite 120 bots play wang2016 through the participant API (``trustscout simulate``); on
 PostgreSQL the same 120 simulated participants are bulk-seeded (``tests/export/seeding``),
 so the module stays minutes, not a quarter of an hour.  Demo is played by bots on both.
@@ -27,6 +28,7 @@ from typing import Any
 
 import httpx
 import pytest
+import yaml
 from sqlalchemy import text
 
 from tests.export.seeding import seed_study
@@ -40,6 +42,7 @@ from trustscout.sim.server import local_preview
 from trustscout.store.base import Base
 from trustscout.store.database import Database
 from trustscout.study.config import load_file
+from trustscout.study.config.loader import parse_text
 
 ROOT = Path(__file__).resolve().parents[2]
 WANG, DEMO = ROOT / "experiment_configs" / "wang2016.yaml", ROOT / "experiment_configs" / "demo.yaml"
@@ -54,9 +57,20 @@ WANG_FACTORS = {"ability": ["good", "broken_camera", "bad_model"],
                 "acknowledgement": ["yes", "no"], "embodiment": ["robot", "dog"]}
 
 
-def _bots(url: str, slug: str, n: int, seed: int, config: Path) -> None:
+def demo_erring() -> str:
+    """The demo with sensors that mostly miss threats, so the robot errs and the in-mission
+    probes have a first error to line up on."""
+    cfg = yaml.safe_load(DEMO.read_text("utf-8"))
+    cfg["sensors"]["camera"]["table"]["armed"] = {"true": 0.1, "false": 0.9}
+    cfg["sensors"]["microphone"]["table"]["armed"] = {"nobody": 0.5, "friendly": 0.45, "suspicious": 0.05}
+    cfg["sensors"]["nbc"]["table"]["nbc"] = {"true": 0.1, "false": 0.9}
+    return yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True)
+
+
+def _bots(url: str, slug: str, n: int, seed: int, config: Path | str) -> None:
+    cfg = load_file(config) if isinstance(config, Path) else parse_text(config)
     records = run(RunSpec(url=url, study=slug, participants=n, concurrency=4, human_model="trust", seed=seed,
-                          preview=local_preview(slug)), key=AnswerKey.from_config(load_file(config)))
+                          preview=local_preview(slug)), key=AnswerKey.from_config(cfg))
     assert [r.error for r in records] == [None] * n
 
 
@@ -74,7 +88,7 @@ def _advance_sequences(db: Database) -> None:
 def site(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
     tmp = tmp_path_factory.mktemp("summary")
     with fresh_database(request.param, tmp) as url:
-        load_config(url, DEMO)
+        load_config(url, demo_erring())
         db = Database(url)
         researchers.create(db, EMAIL, PASSWORD)
         if request.param == "postgres":
@@ -86,7 +100,7 @@ def site(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactor
         with serving(url, log=tmp / "server.log") as srv:
             if request.param == "sqlite":
                 _bots(srv.url, "wang2016", WANG_BOTS, 11, WANG)
-            _bots(srv.url, "demo", DEMO_BOTS, 12, DEMO)
+            _bots(srv.url, "demo", DEMO_BOTS, 12, demo_erring())
             with httpx.Client(base_url=srv.url, timeout=120) as c:
                 page = c.get("/console/login")
                 token = CSRF.search(page.text).group(1)  # type: ignore[union-attr]
@@ -199,6 +213,8 @@ def test_each_plot_downloads_as_svg_png_and_csv(site: dict[str, Any], slug: str,
         assert 400 <= pw <= 3400 and 150 <= ph <= 4400, f"{name}.png is {pw}×{ph} px"
         rows = _csv(_get(site, f"/console/studies/{slug}/plots/{name}.csv{SIM}").text)
         assert rows, f"{name}.csv has no rows"
+        if name == "probes":  # a probe follows the robot's error (after: [robot_error]): at 0
+            assert "0" in {r["buildings_from_first_error"] for r in rows}
     for name in absent:
         # no empty axes: the page says why in a sentence; the SVG holds just that sentence
         assert f'data-testid="plot-{name}"' not in page and f'data-testid="no-plot-{name}"' in page, name
@@ -283,5 +299,5 @@ def test_plots_follow_new_data(site: dict[str, Any]) -> None:
         return int(next(r for r in rows if r["factor"] == "(all)")["n"])
 
     before = n_all()
-    _bots(site["server"].url, "demo", 2, 99, DEMO)
+    _bots(site["server"].url, "demo", 2, 99, demo_erring())
     assert n_all() == before + 2

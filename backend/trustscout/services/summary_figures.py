@@ -162,9 +162,14 @@ def _agreement(data: sp.PlotData) -> Figure:
     for j, (g, levels) in enumerate(groups.items()):
         ax = axes[j]
         for k, key in enumerate(sp.RELIANCE):
-            rows = [r for r in data.rows if r[0] == g and r[2] == key]
+            every = [r for r in data.rows if r[0] == g and r[2] == key]
+            for r in every:
+                if r[4] is None:  # no building to count (e.g. a robot that never erred): no bar, a mark
+                    ax.text(levels.index(r[1]) + (k - 0.5) * 0.38, 0.01, "n/a", ha="center", va="bottom",
+                            fontsize=fl.FONT - 1, rotation=90, color="#555555")
+            rows = [r for r in every if r[4] is not None]
             xs = [levels.index(r[1]) + (k - 0.5) * 0.38 for r in rows]
-            means = [r[4] or 0.0 for r in rows]
+            means = [r[4] for r in rows]
             errs = [_err(r[4], r[5], r[6]) for r in rows]
             ax.bar(xs, means, 0.38, color=fl.colour(5 if k == 0 else 0), label=labels[key] if j == 0 else None,
                    yerr=[[e[0] for e in errs], [e[1] for e in errs]], error_kw={"elinewidth": 0.8, "capsize": 2})

@@ -39,15 +39,15 @@ def flow_rows(db: Database, slug: str) -> list[flow_diagram.Row]:
 def page(db: Database, slug: str, scope: Scope) -> dict[str, Any]:
     data = analysis.summary(db, slug, scope.include_simulated, scope.include_test)
     choice = sp.choose(data, scope.a, scope.b)
-    flow = flow_rows(db, slug)
     plots = []
     for name in sp.PLOTS:
-        table = sp.table(data, name, choice, flow if name == "flow" else None)
-        plots.append({"name": name, "title": sp.TITLES[name], "missing": table.missing})
+        # the flow diagram always has its first stage; its counts are read when it is drawn
+        missing = None if name == "flow" else sp.table(data, name, choice).missing
+        plots.append({"name": name, "title": sp.TITLES[name], "missing": missing})
     # links name the factors actually shown, so /summary and /summary?a=…&b=… share plot URLs
     chosen = Scope(scope.include_simulated, scope.include_test, choice.a.name if choice.a else None,
                    choice.b.name if choice.b else None)
-    return {"data": data, "choice": choice, "plots": plots, "flow": flow, "query": chosen.query(),
+    return {"data": data, "choice": choice, "plots": plots, "query": chosen.query(),
             "groups": summary_tables.by_factor(data), "labels": summary_tables.measure_labels(data),
             "conditions": sorted({u.condition for u in data.units})}
 
