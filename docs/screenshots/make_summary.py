@@ -57,22 +57,28 @@ def main() -> None:
         seed_study(db, WANG, 0, simulated=120, seed=3)
         researchers.create(db, EMAIL, PASSWORD)
         db.dispose()
-        with serving(url, log=Path(tmp) / "server.log") as srv, sync_playwright() as p:
+        with serving(url, log=Path(tmp) / "server.log") as srv:
             run(RunSpec(url=srv.url, study="demo", participants=12, concurrency=4, human_model="trust", seed=5,
                         preview=local_preview("demo")), key=AnswerKey.from_config(parse_text(demo_erring())))
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1440, "height": 900})
-            page.goto(f"{srv.url}/console/login")
-            page.fill("input[name=email]", EMAIL)
-            page.fill("input[name=password]", PASSWORD)
-            page.click("button[type=submit]")
-            for slug in ("wang2016", "demo"):
-                page.goto(f"{srv.url}/console/studies/{slug}/summary?include_simulated=true", wait_until="networkidle")
-                for name, (study, selector) in VIEWS.items():
-                    if study == slug:
-                        page.locator(selector).screenshot(path=str(HERE / f"{name}.png"))
-                        print("wrote", name)
-            browser.close()
+            shoot(srv.url)
+
+
+def shoot(base: str) -> None:
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        page = browser.new_page(viewport={"width": 1440, "height": 900})
+        page.set_default_timeout(300_000)  # plots are drawn on request; a busy machine is slow
+        page.goto(f"{base}/console/login")
+        page.fill("input[name=email]", EMAIL)
+        page.fill("input[name=password]", PASSWORD)
+        page.click("button[type=submit]")
+        for slug in ("wang2016", "demo"):
+            page.goto(f"{base}/console/studies/{slug}/summary?include_simulated=true", wait_until="networkidle")
+            for name, (study, selector) in VIEWS.items():
+                if study == slug:
+                    page.locator(selector).screenshot(path=str(HERE / f"{name}.png"))
+                    print("wrote", name)
+        browser.close()
 
 
 if __name__ == "__main__":

@@ -153,8 +153,9 @@ def test_every_console_page_reachable_by_links_opens_on_real_data(played: dict[s
                      "/tables/by-factor.csv", "/tables/by-condition.csv", "/payments.csv", "/export.zip"):
         assert f"{study}{expected}" in paths, f"{study}{expected} never reached"
     assert "/console/audit" in paths
-    assert any(u.endswith(f"{study}/summary?include_simulated=true&include_test=true") for u in pages), \
-        "the summary with simulated participants was never opened"
+    ticked = {("include_simulated", "true"), ("include_test", "true")}
+    assert any(httpx.URL(u).path == f"{study}/summary" and ticked <= set(httpx.URL(u).params.multi_items())
+               for u in pages), "the summary with simulated participants was never opened"
 
     # Every participant's timeline was opened and lists every building they reached.
     expected_rows = _encounters_per_code(played["url"])

@@ -69,7 +69,7 @@ def demo_erring() -> str:
 
 def _bots(url: str, slug: str, n: int, seed: int, config: Path | str) -> None:
     cfg = load_file(config) if isinstance(config, Path) else parse_text(config)
-    records = run(RunSpec(url=url, study=slug, participants=n, concurrency=4, human_model="trust", seed=seed,
+    records = run(RunSpec(url=url, study=slug, participants=n, concurrency=2, human_model="trust", seed=seed,
                           preview=local_preview(slug)), key=AnswerKey.from_config(cfg))
     assert [r.error for r in records] == [None] * n
 
