@@ -126,13 +126,18 @@ def _export_summary(site: dict[str, Any], slug: str) -> list[dict[str, str]]:
         return _csv(zf.read(name).decode("utf-8"))
 
 
-def _mean_ci(values: list[float]) -> tuple[int, float, float, float]:
+def _mean_ci(values: list[float]) -> tuple[int, float, float, float] | None:
+    if not values:  # e.g. over-reliance when the robot never erred: nothing to count
+        return None
     n, mean = len(values), statistics.fmean(values)
     half = T_TABLE[n - 1] * statistics.stdev(values) / math.sqrt(n)
     return n, mean, mean - half, mean + half
 
 
-def _close(got: dict[str, str], want: tuple[int, float, float, float], where: str) -> None:
+def _close(got: dict[str, str], want: tuple[int, float, float, float] | None, where: str) -> None:
+    if want is None:
+        assert (got["n"], got["mean"], got["ci_low"]) == ("0", "", ""), where
+        return
     n, mean, low, high = want
     assert int(got["n"]) == n, where
     assert float(got["mean"]) == pytest.approx(mean, abs=1e-9), where
