@@ -57,3 +57,11 @@ def test_todays_flat_flow_table_becomes_a_tree_with_exclusions_under_completed()
     assert parent["excluded by rule 'quiz'"] == "completed"
     main = [s for s, (col, _) in sorted(layout(rows).items(), key=lambda kv: kv[1][1]) if col == 0]
     assert main[-1] == "completed", "the exclusion rule must hang off 'completed', not continue the main path"
+
+
+def test_with_no_one_yet_the_main_path_still_runs_through_the_stages_that_lead_on() -> None:
+    table = [("arrived", 0), ("screened out: ineligible", 0), ("eligible", 0), ("declined consent", 0),
+             ("consented", 0), ("assigned a condition", 0), ("turned away: study full", 0), ("withdrawn", 0),
+             ("completed", 0), ("excluded by rule 'idle'", 0)]
+    main = [s for s, (col, _) in sorted(layout(from_flow_table(table)).items(), key=lambda kv: kv[1][1]) if col == 0]
+    assert main == ["arrived", "eligible", "consented", "assigned a condition", "completed"]

@@ -29,14 +29,15 @@ def _children(rows: Sequence[Row]) -> dict[str | None, list[str]]:
     return out
 
 
-def _spine(parent: str, children: list[str], counts: dict[str, int]) -> str | None:
-    """The child the main column continues to: the one most people go on to (ties: the last
-    listed), if at least half of the parent's people do; an exclusion ("excluded…") never.
-    Otherwise the main column ends here and every child is a branch."""
+def _spine(parent: str, children: list[str], counts: dict[str, int], kids: dict[str | None, list[str]]) -> str | None:
+    """The child the main column continues to: the one most people go on to (ties: one with
+    stages of its own, then the last listed), if at least half of the parent's people do;
+    an exclusion ("excluded…") never.  Otherwise the main column ends here and every child
+    is a branch."""
     candidates = [c for c in children if not c.lower().startswith("excluded")]
     if not candidates:
         return None
-    best = max(reversed(candidates), key=lambda c: counts[c])
+    best = max(reversed(candidates), key=lambda c: (counts[c], bool(kids.get(c))))
     return best if 2 * counts[best] >= counts[parent] else None
 
 
@@ -54,7 +55,7 @@ def layout(rows: Sequence[Row]) -> dict[str, tuple[int, int]]:
         children = kids.get(stage, [])
         if not children:
             return
-        spine = _spine(stage, children, counts) if col == 0 else None
+        spine = _spine(stage, children, counts, kids) if col == 0 else None
         for c in children:
             if c != spine:
                 visit(c, col + 1)
