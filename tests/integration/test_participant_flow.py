@@ -186,10 +186,12 @@ def test_the_flow_file_is_consort_and_monotone(population: dict[str, str], serve
 def test_the_console_shows_the_same_tree(population: dict[str, str], server: Any) -> None:
     with _console(server) as c:
         study = c.get("/console/studies/consort")
-        summary = c.get("/console/studies/consort/summary")
-    assert study.status_code == 200 and summary.status_code == 200
+        diagram = c.get("/console/studies/consort/plots/flow.csv")
+    assert study.status_code == 200 and diagram.status_code == 200
     assert _with_main_parents(_console_flow(study.text)) == EXPECTED
-    assert _with_main_parents(_console_flow(summary.text)) == EXPECTED
+    # the summary's CONSORT diagram is drawn from the same rows; its numbers file lists them
+    drawn = [(r["stage"], r["parent"], r["count"]) for r in csv.DictReader(io.StringIO(diagram.text))]
+    assert drawn == EXPECTED
 
 
 def test_included_marks_the_analysis_sample(population: dict[str, str], server: Any, db_url: str) -> None:

@@ -94,9 +94,10 @@ def links(base_url: str, slug: str, cfg: StudyConfig | None) -> list[dict[str, s
     return out
 
 
-def flow(db: Database, slug: str) -> list[FlowRow]:
-    """The participant flow of real participants as CONSORT rows ``(stage, parent, count)``
-    (``export.flow``; the archive's flow table is the same rows)."""
+def flow(db: Database, slug: str, include_simulated: bool = False, include_test: bool = False) -> list[FlowRow]:
+    """The participant flow as CONSORT rows ``(stage, parent, count)`` (``export.flow``; the
+    archive's flow table is the same rows): real participants, plus simulated or test ones
+    when the summary's scope asks for them."""
     from trustscout.export import rows as export_rows
     from trustscout.export.flow import flow_table
 
@@ -104,7 +105,8 @@ def flow(db: Database, slug: str) -> list[FlowRow]:
         study = repo.study_by_slug(s, slug)
         if study is None:
             raise NotFound(f"no study {slug!r}")
-        ctx = export_rows.Context(s, study.id, slug, export_reads.Scope(study.id))
+        scope = export_reads.Scope(study.id, include_simulated, include_test)
+        ctx = export_rows.Context(s, study.id, slug, scope)
         return flow_table(ctx)
 
 

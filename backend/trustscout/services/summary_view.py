@@ -31,8 +31,9 @@ class Scope:
         return "?" + "&".join(f"{k}={v}" for k, v in parts.items())
 
 
-def flow_rows(db: Database, slug: str) -> list[flow_diagram.Row]:
-    return [(r.stage, r.parent, r.count) for r in views.flow(db, slug)]
+def flow_rows(db: Database, slug: str, scope: Scope) -> list[flow_diagram.Row]:
+    rows = views.flow(db, slug, scope.include_simulated, scope.include_test)
+    return [(r.stage, r.parent, r.count) for r in rows]
 
 
 def page(db: Database, slug: str, scope: Scope) -> dict[str, Any]:
@@ -57,7 +58,7 @@ def plot(db: Database, slug: str, name: str, fmt: str, scope: Scope) -> tuple[by
         raise NotFound(f"no plot {name!r}; plots: {', '.join(sp.PLOTS)}")
     data = analysis.summary(db, slug, scope.include_simulated, scope.include_test)
     choice = sp.choose(data, scope.a, scope.b)
-    table = sp.table(data, name, choice, flow_rows(db, slug) if name == "flow" else None)
+    table = sp.table(data, name, choice, flow_rows(db, slug, scope) if name == "flow" else None)
     if fmt == "csv":
         return table.csv().encode(), "text/csv; charset=utf-8"
     from trustscout.services.summary_figures import figure
