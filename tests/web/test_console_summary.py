@@ -61,9 +61,16 @@ def demo_erring() -> str:
     """The demo with sensors that mostly miss threats, so the robot errs and the in-mission
     probes have a first error to line up on."""
     cfg = yaml.safe_load(DEMO.read_text("utf-8"))
+    # One factor, as these tests read it: the demo's two error-free conditions.
+    cfg["design"] = {"between": {"explanation": ["decision_only", "transparent"]}}
+    cfg["texts"]["variants"] = [v for v in cfg["texts"]["variants"] if "ability" not in v["when"]]
     cfg["sensors"]["camera"]["table"]["armed"] = {"true": 0.1, "false": 0.9}
     cfg["sensors"]["microphone"]["table"]["armed"] = {"nobody": 0.5, "friendly": 0.45, "suspicious": 0.05}
     cfg["sensors"]["nbc"]["table"]["nbc"] = {"true": 0.1, "false": 0.9}
+    # No error-free start: with sensors this weak the robot can hardly be right about a threat,
+    # so readings that keep it right for the first buildings may not exist.
+    for mission in [cfg["practice"], *cfg["missions"]]:
+        mission["generate"]["safe_start"] = 0
     return yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True)
 
 
@@ -301,7 +308,7 @@ def test_the_query_chooses_the_interactions_factors(site: dict[str, Any]) -> Non
 def test_plots_follow_new_data(site: dict[str, Any]) -> None:
     def n_all() -> int:
         rows = _csv(_get(site, f"/console/studies/demo/plots/marginals.csv{SIM}").text)
-        return int(next(r for r in rows if r["factor"] == "(all)")["n"])
+        return int(next(r for r in rows if r["factor"] == "(all)" and r["measure"] == "correct_rate")["n"])
 
     before = n_all()
     _bots(site["server"].url, "demo", 2, 99, demo_erring())
