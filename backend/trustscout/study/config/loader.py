@@ -130,10 +130,14 @@ def _later_issues(issue: Callable[[Loc, str], Issue], cfg: StudyConfig | None, c
     cross = list(references(cfg))
     out = [issue(loc, msg) for loc, msg in cross if not partial.echoes(loc, msg, cuts, names)]
     if not cross:  # the robot can be built only from a config whose sections agree
+        from trustscout.study.schedule_check import schedule_issues
         from trustscout.study.validation import rendering_issues  # imports the robot factory
 
-        out += [issue(loc, msg) for loc, msg in rendering_issues(cfg)
-                if loc not in found and not partial.echoes(loc, msg, cuts, names)]
+        rendered = [issue(loc, msg) for loc, msg in rendering_issues(cfg)
+                    if loc not in found and not partial.echoes(loc, msg, cuts, names)]
+        out += rendered
+        if not rendered:  # the robots exist, so their error-free starts can be drawn
+            out += [issue(loc, msg) for loc, msg in schedule_issues(cfg) if loc not in found]
     return out
 
 
