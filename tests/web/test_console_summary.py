@@ -47,6 +47,9 @@ from trustscout.study.config.loader import parse_text
 ROOT = Path(__file__).resolve().parents[2]
 WANG, DEMO = ROOT / "experiment_configs" / "wang2016.yaml", ROOT / "experiment_configs" / "demo.yaml"
 EMAIL, PASSWORD = "summary@example.org", "a long enough password"
+#: The module's first test sets up 120 wang2016 bots on SQLite (about 4 min on an idle 2-core
+#: machine), over the suite's 300 s default on a busy one.
+pytestmark = pytest.mark.timeout(900)
 KINDS = [pytest.param("sqlite", id="sqlite"), pytest.param("postgres", id="postgres", marks=pytest.mark.postgres)]
 WANG_BOTS, DEMO_BOTS = 120, 10
 SIM = "?include_simulated=true"
