@@ -123,7 +123,8 @@ def _each_step_stored_once(url: str, records: list[SessionRecord]) -> None:
     assert sorted(n for _, n in chosen) == sorted(len(r.encounters) for r in records)
     db = Database(url)
     try:
-        for (sid,) in rows(url, "SELECT id FROM session"):
+        # every session that holds choices (an arrival nginx retried may leave an empty one, checked above)
+        for sid, _ in chosen:
             result = replay_session(db, sid)
             assert result.ok and result.encounters > 0, result.differences[:3]
     finally:
