@@ -114,7 +114,7 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
     repo.expire_idle(db, study.id, idle_cutoff, now)
     participant = Participant(study_id=study.id, code=participant_code(db), created_at=now)
     db.add(participant)
-    db.flush()
+    repo.flush(db)
     if ident is not None:
         db.add(Identity(participant_id=participant.id, study_id=study.id, platform=ident[0],
                         external_id=ident[1], params=ident[2], id_key=id_key,
@@ -126,7 +126,7 @@ def arrive(db: Db, slug: str, params: dict[str, Any], screen: dict[str, Any], te
         screen=_screen(screen), flags={}, started_at=now, last_activity_at=now,
     )
     db.add(sess)
-    db.flush()
+    repo.flush(db)
     target = cfg.assignment.target_n
     if target is not None and not (test or simulated) and repo.counted_total(db, study.id, idle_cutoff) >= target:
         sess.status = "screened_out"  # full already: nobody answers questions in vain

@@ -43,7 +43,7 @@ def ensure_run(ctx: Ctx, mission_index: int) -> MissionRun:
         start_digest=Robot.restore(setup.spec, state).digest(), visited=[], started_at=ctx.now,
     )
     ctx.db.add(run)
-    ctx.db.flush()  # its id goes into the encounters created next
+    repo.flush(ctx.db)  # its id goes into the encounters created next
     ctx.runs[mission_index] = run
     return run
 
@@ -166,6 +166,6 @@ def resolve_encounter(ctx: Ctx, enc: Encounter, choice: str) -> tuple[list[str],
     update = learning_update(report)
     if update is not None:
         if enc.id is None:  # created in this request (not yet written): it needs its id
-            ctx.db.flush()
+            repo.flush(ctx.db)
         ctx.db.add(LearningUpdate(session_id=ctx.sess.id, encounter_id=enc.id, data=update))
     return list(after.ids), update is not None

@@ -18,10 +18,11 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
 from trustscout import json_codec
+from trustscout.store import direct, fast_flush
 from trustscout.store.write_lock import WriteLock
 
 BUSY_TIMEOUT_S = 30.0
-_UPGRADE = "trustscout_upgrade"  # Connection.info key: how a read transaction becomes a write
+_UPGRADE = direct.UPGRADE  # Connection.info key: how a read transaction becomes a write
 
 
 class RowMoved(Exception):
@@ -143,6 +144,7 @@ class Database:
         # worker processes alike) rather than in SQLite's sleeping busy handler.
         with self._write_lock(), self._writer() as s, s.begin():
             yield s
+            fast_flush.flush(s)
 
     @contextmanager
     def optimistic(self) -> Iterator[Session]:
@@ -165,6 +167,12 @@ class Database:
                 s.info["upgrade"] = upgrade
                 try:
                     yield s
+                    # Every write before the hook is disarmed: a write left to the commit's
+                    # own flush would run in the read transaction, outside the lock, and
+                    # fail at once ("database is locked") when another worker had written
+                    # since this transaction's first read.
+                    fast_flush.flush(s)
+                    s.flush()
                 finally:
                     conn.info.pop(_UPGRADE, None)
 
