@@ -43,15 +43,13 @@ LINE = re.compile(r'^(\S+) (\S+) (\d+) "([^"]*)" "([^"]*)"$')
 
 
 def nginx_binary() -> str:
-    """The nginx executable; without one, fail under CI (``CI=true``) and skip elsewhere."""
+    """The nginx executable; without one the scale-out test fails (a skipped test checks nothing)."""
     found = shutil.which("nginx") or next(
         (p for p in ("/usr/sbin/nginx", "/usr/local/sbin/nginx") if os.access(p, os.X_OK)), None)
     if found:
         return found
-    if os.environ.get("CI") == "true":
-        pytest.fail("nginx is not installed, and under CI=true the scale-out test must run: "
-                    ".ci/run installs the Debian package (apt-get install -y nginx)")
-    pytest.skip("nginx is not installed (apt-get install -y nginx); under CI=true this test fails instead")
+    pytest.fail("nginx is not installed, and the scale-out test needs it: apt-get install -y nginx "
+                "(.ci/run installs the Debian package)")
 
 
 def _one(pattern: re.Pattern[str], repl: str, text: str, what: str) -> str:

@@ -7,8 +7,7 @@ SIGKILLed mid-run, with requests waiting inside it, and nginx must pass those on
 other process (``proxy_next_upstream error timeout non_idempotent``) so that no participant
 sees an error — safe only because every submission is idempotent per (session, seq).
 
-Without nginx on the machine: under CI (``CI=true``) these tests fail, saying so; elsewhere
-they are skipped with the reason, so that ``make test`` never passes them silently in CI.
+Without nginx on the machine these tests fail, saying how to install it (``.ci/run`` does).
 """
 
 from __future__ import annotations
@@ -51,7 +50,7 @@ CSRF = re.compile(r'name="csrf" value="([^"]+)"')
 @contextmanager
 def stack(tmp_path: Path) -> Iterator[tuple[str, list[LocalServer], Nginx]]:
     """A fresh PostgreSQL database with the demo study, two app processes, nginx in front."""
-    nginx_binary()  # fail or skip before building anything
+    nginx_binary()  # fail before building anything
     with fresh_database("postgres", tmp_path) as url, ExitStack() as st:
         load_config(url)
         apps = [st.enter_context(LocalServer(url, log=tmp_path / f"app{i}.log")) for i in range(2)]

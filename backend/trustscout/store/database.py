@@ -77,10 +77,8 @@ def _sqlite_events(engine: Engine) -> None:
     def _first_write(conn: Any, cursor: Any, statement: str, *_: Any) -> None:
         # An optimistic transaction (``Database.optimistic``) becomes a write one on its
         # first statement that is not a read: see ``_Upgrade``.
-        upgrade = conn.info.get(_UPGRADE)
-        if upgrade is not None and not statement.startswith("SELECT"):
-            del conn.info[_UPGRADE]
-            upgrade(cursor.connection)
+        if not statement.startswith("SELECT"):
+            direct.upgrade_before_write(conn, cursor.connection)
 
 
 class _Upgrade:

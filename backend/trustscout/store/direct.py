@@ -32,6 +32,13 @@ UPGRADE = "trustscout_upgrade"
 Proc = Callable[[Any], Any] | None
 
 
+def upgrade_before_write(conn: Connection, dbapi: Any) -> None:
+    """Upgrade a pending optimistic transaction (once) before its first write."""
+    upgrade = conn.info.pop(UPGRADE, None)
+    if upgrade is not None:
+        upgrade(dbapi)
+
+
 class _Compiled:
     def __init__(self, stmt: ClauseElement, dialect: Dialect) -> None:
         c = stmt.compile(dialect=dialect)
@@ -89,9 +96,7 @@ def run(s: Session, statement: Statement, params: dict[str, Any]) -> tuple[list[
     conn, dbapi = _cursor(s)
     dialect = conn.dialect
     if statement.writes:
-        upgrade = conn.info.pop(UPGRADE, None)
-        if upgrade is not None:
-            upgrade(dbapi)
+        upgrade_before_write(conn, dbapi)
     c = statement.compiled(dialect)
     args = c.args(params)
     try:
